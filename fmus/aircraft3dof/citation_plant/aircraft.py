@@ -1,0 +1,192 @@
+"""The plant as a stepping object: trimmed start, input checks, envelope checks, state save/restore.
+
+This is what the FMU wrapper drives. It raises `PlantError` subclasses for anything a master must
+hear about (a refused step), and returns notes (clipped inputs) for the log.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .atmosphere import density_and_sound_speed
+from .data import CITATION_II, AircraftData
+from .dynamics import Dynamics, FlightCondition
+from .trim import TrimError, trim
+
+DEFAULT_ALTITUDE = 7000.0  # the paper's test point [m]
+DEFAULT_MACH = 0.54  # the paper's test point [1]
+DEFAULT_MASS = 6000.0  # mid mass between MZFW 5126 kg and MTOW 6713 kg [kg]
+DEFAULT_AIRSPEED = DEFAULT_MACH * density_and_sound_speed(DEFAULT_ALTITUDE)[1]  # 168.6 m/s
+
+# Commands beyond these are not a controller's saturation but a fault: the step is refused.
+ELEVATOR_COMMAND_RANGE = (-math.pi / 2.0, math.pi / 2.0)  # [rad]
+THROTTLE_COMMAND_RANGE = (-0.5, 1.5)  # [1]
+THROTTLE_LIMITS = (0.0, 1.0)  # [1]
+
+
+class PlantError(Exception):
+    """A step the plant refuses; the state is left as it was."""
+
+
+class InputError(PlantError):
+    """A non-finite or physically meaningless input or step size."""
+
+
+class EnvelopeError(PlantError):
+    """The step would take the aircraft out of the model's valid domain."""
+
+
+__all__ = [
+    "Aircraft",
+    "EnvelopeError",
+    "InputError",
+    "PlantError",
+    "TrimError",
+]
+
+
+class Aircraft:
+    """Citation II longitudinal plant, trimmed at construction.
+
+    Parameters
+    ----------
+    altitude : float
+        Initial geopotential altitude [m].
+    true_airspeed : float
+        Initial true airspeed [m/s].
+    mass : float
+        Initial gross mass [kg].
+    fuel_burn : bool
+        Whether fuel is consumed (mass and Iyy then decrease).
+    flight_path_angle : float
+        Initial flight path angle [rad].
+    data : AircraftData
+        The aircraft.
+
+    Raises
+    ------
+    TrimError
+        If the initial condition cannot be trimmed.
+    """
+
+    def __init__(
+        self,
+        altitude: float = DEFAULT_ALTITUDE,
+        true_airspeed: float = DEFAULT_AIRSPEED,
+        mass: float = DEFAULT_MASS,
+        fuel_burn: bool = False,
+        flight_path_angle: float = 0.0,
+        data: AircraftData = CITATION_II,
+    ):
+        for name, value in (("altitude", altitude), ("true_airspeed", true_airspeed), ("mass", mass)):
+            if not math.isfinite(value):
+                raise InputError(f"initial {name} = {value} is not finite")
+        if not 0.0 <= altitude <= data.max_altitude:
+            raise InputError(f"initial altitude = {altitude} m is outside [0, {data.max_altitude}] m")
+        if not data.basic_empty_mass <= mass <= data.max_takeoff_mass:
+            raise InputError(
+                f"initial mass = {mass} kg is outside [{data.basic_empty_mass}, {data.max_takeoff_mass}] kg (BEW, MTOW)"
+            )
+        self.data = data
+        self.trim_point = trim(data, altitude, true_airspeed, mass, flight_path_angle)
+        self.zero_fuel_mass, _ = data.zero_fuel_and_fuel(mass)
+        self.dynamics = Dynamics(data, self.zero_fuel_mass, fuel_burn)
+        self.state = list(self.trim_point.state)
+        self.elevator_command = self.trim_point.elevator
+        self.throttle_command = self.trim_point.throttle
+        self._clip_reported: set[str] = set()
+        self.condition = self.dynamics.evaluate(self.state, self.elevator_command, self.throttle_command)[1]
+
+    def step(self, dt: float, elevator_command: float, throttle_command: float) -> list[str]:
+        """Advance by `dt` [s] holding the commands; return notes for the log.
+
+        Raises `InputError` or `EnvelopeError` and leaves the state unchanged if the step is
+        refused.
+        """
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise InputError(f"communication step size = {dt} s: it must be finite and positive")
+        notes: list[str] = []
+        elevator = self._checked("elevator_command", elevator_command, ELEVATOR_COMMAND_RANGE,
+                                 (self.data.elevator_min, self.data.elevator_max), notes)
+        throttle = self._checked("throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes)
+        new_state = self.dynamics.step(self.state, dt, elevator, throttle)
+        _, condition = self.dynamics.evaluate(new_state, elevator, throttle)
+        self._check_envelope(new_state, condition)
+        self.state = new_state
+        self.elevator_command, self.throttle_command = elevator, throttle
+        self.condition = condition
+        return notes
+
+    def _checked(self, name: str, value: float, accepted: tuple, limits: tuple, notes: list[str]) -> float:
+        """The command clipped to its limits; InputError if it is not finite or far outside."""
+        if not math.isfinite(value) or not accepted[0] <= value <= accepted[1]:
+            raise InputError(f"{name} = {value} is outside the accepted range [{accepted[0]:.4g}, {accepted[1]:.4g}]")
+        clipped = min(max(value, limits[0]), limits[1])
+        if clipped != value and name not in self._clip_reported:
+            self._clip_reported.add(name)
+            notes.append(f"{name} = {value:.6g} clipped to [{limits[0]:.4g}, {limits[1]:.4g}] (reported once)")
+        return clipped
+
+    def _check_envelope(self, s: list[float], c: FlightCondition) -> None:
+        d = self.data
+        if not all(math.isfinite(x) for x in s):
+            raise EnvelopeError("the state became non-finite")
+        problems = []
+        if c.altitude < 0.0:
+            problems.append(f"altitude {c.altitude:.1f} m is below sea level")
+        if c.altitude > d.max_altitude:
+            problems.append(f"altitude {c.altitude:.0f} m is above the model's {d.max_altitude:.0f} m")
+        if c.true_airspeed < d.min_airspeed:
+            problems.append(f"true airspeed {c.true_airspeed:.1f} m/s is below the model's {d.min_airspeed} m/s")
+        if c.mach > d.max_mach:
+            problems.append(f"Mach {c.mach:.3f} is above the model's {d.max_mach}")
+        if not d.min_alpha <= c.angle_of_attack <= d.max_alpha:
+            problems.append(
+                f"angle of attack {math.degrees(c.angle_of_attack):.1f} deg is outside the model's "
+                f"[{math.degrees(d.min_alpha):.0f}, {math.degrees(d.max_alpha):.0f}] deg"
+            )
+        if problems:
+            raise EnvelopeError("step refused, leaving the valid domain: " + "; ".join(problems))
+
+    def outputs(self) -> dict[str, float]:
+        """The plant's outputs, named as in the interface contract (SI, radians)."""
+        c = self.condition
+        u, w, q, x, _z, theta, fuel, elevator, power = self.state
+        return {
+            "altitude": c.altitude,
+            "true_airspeed": c.true_airspeed,
+            "flight_path_angle": c.flight_path_angle,
+            "airspeed_rate": c.airspeed_rate,
+            "climb_rate": c.climb_rate,
+            "pitch_angle": theta,
+            "pitch_rate": q,
+            "angle_of_attack": c.angle_of_attack,
+            "mach": c.mach,
+            "mass": c.mass,
+            "fuel_mass": fuel,
+            "fuel_flow": c.fuel_flow,
+            "thrust": c.thrust,
+            "max_thrust": c.max_thrust,
+            "elevator": elevator,
+            "throttle": power,
+            "body_velocity_u": u,
+            "body_velocity_w": w,
+            "ground_distance": x,
+        }
+
+    def get_state(self) -> dict:
+        """Everything that determines the future: a plain dict of floats, lists and strings."""
+        return {
+            "state": list(self.state),
+            "elevator_command": self.elevator_command,
+            "throttle_command": self.throttle_command,
+            "clip_reported": sorted(self._clip_reported),
+        }
+
+    def set_state(self, saved: dict) -> None:
+        """Restore a state returned by `get_state`."""
+        self.state = list(saved["state"])
+        self.elevator_command = saved["elevator_command"]
+        self.throttle_command = saved["throttle_command"]
+        self._clip_reported = set(saved["clip_reported"])
+        self.condition = self.dynamics.evaluate(self.state, self.elevator_command, self.throttle_command)[1]

@@ -1,0 +1,167 @@
+"""Equations (1)-(4) of the paper with actuators and fuel burn, and their fixed-step integration.
+
+State, in this order (SI, radians):
+
+    u, w        body-axis velocity components [m/s]
+    q           pitch rate [rad/s]
+    x, z        Earth-frame position of the centre of gravity, z down [m]
+    theta       pitch angle [rad]
+    fuel        fuel mass [kg]
+    elevator    elevator deflection, output of the servo [rad]
+    power       engine power setting, output of the spool lag [1]; thrust = power * T_max(h, M)
+
+Inputs are the elevator and throttle commands. The angle-of-attack rate terms make equations (1)
+implicit in alpha_dot; the lift term is linear in it, so it is solved in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from . import aerodynamics, propulsion
+from .atmosphere import G0, density_and_sound_speed
+from .data import AircraftData
+
+STATE_NAMES = ("u", "w", "q", "x", "z", "theta", "fuel", "elevator", "power")
+N_STATES = len(STATE_NAMES)
+MAX_SUBSTEP = 0.01  # longest RK4 substep [s]
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """What the state implies: the quantities a sensor or a pilot would read."""
+
+    altitude: float  # h = -z [m]
+    true_airspeed: float  # V [m/s]
+    angle_of_attack: float  # alpha [rad]
+    flight_path_angle: float  # gamma = theta - alpha [rad]
+    mach: float  # [1]
+    airspeed_rate: float  # dV/dt [m/s2]
+    climb_rate: float  # dh/dt [m/s]
+    thrust: float  # T [N]
+    max_thrust: float  # T_max(h, M) [N]
+    drag: float  # D [N]
+    mass: float  # m [kg]
+    fuel_flow: float  # [kg/s]
+
+
+class Dynamics:
+    """Right-hand side of the plant's equations for one aircraft, zero-fuel mass and fuel setting.
+
+    Parameters
+    ----------
+    data : AircraftData
+        The aircraft.
+    zero_fuel_mass : float
+        Mass without fuel [kg]; the state's fuel mass is added to it.
+    fuel_burn : bool
+        Whether the engines consume fuel (mass and Iyy then vary).
+    """
+
+    def __init__(self, data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
+        self.data = data
+        self.zero_fuel_mass = zero_fuel_mass
+        self.fuel_burn = fuel_burn
+        self._terms = _terms_function(data, zero_fuel_mass, fuel_burn)
+
+    def derivative(self, s, elevator_command: float, throttle_command: float) -> tuple:
+        """State derivative at state `s` for commands within their limits."""
+        return self._terms(s, elevator_command, throttle_command, False)
+
+    def evaluate(self, s, elevator_command: float, throttle_command: float) -> tuple:
+        """State derivative and flight condition at state `s` for commands within their limits."""
+        derivative, terms = self._terms(s, elevator_command, throttle_command, True)
+        return derivative, FlightCondition(*terms)
+
+    def step(self, s, dt: float, elevator_command: float, throttle_command: float) -> list:
+        """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most 0.01 s.
+
+        The commands are held over the step (zero-order hold) and must be within their limits.
+        """
+        n = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
+        h = dt / n
+        half = 0.5 * h
+        sixth = h / 6.0
+        terms = self._terms
+        de, dt_ = elevator_command, throttle_command
+        s = list(s)
+        for _ in range(n):
+            k1 = terms(s, de, dt_, False)
+            k2 = terms([a + half * b for a, b in zip(s, k1)], de, dt_, False)
+            k3 = terms([a + half * b for a, b in zip(s, k2)], de, dt_, False)
+            k4 = terms([a + h * b for a, b in zip(s, k3)], de, dt_, False)
+            s = [a + sixth * (b1 + b4 + 2.0 * (b2 + b3)) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
+        return s
+
+
+def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):  # noqa: PLR0915
+    """Build the right-hand side with the aircraft's constants bound (it runs 8 times per step).
+
+    `terms(s, elevator_command, throttle_command, with_condition)` returns the derivative, or the
+    derivative and the raw fields of a FlightCondition when `with_condition` is true.
+    """
+    sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
+    coefficients = aerodynamics.coefficient_model(data)
+    max_thrust = propulsion.max_thrust_model(data)
+    fuel_flow = propulsion.fuel_flow_model(data)
+    atmosphere = density_and_sound_speed
+    s_ref, chord = data.wing_area, data.mean_aerodynamic_chord
+    cos_mu, sin_mu, e_t = cos(data.thrust_line_angle), sin(data.thrust_line_angle), data.thrust_eccentricity
+    cl_ad, cm_ad = data.cl_alpha_dot, data.cm_alpha_dot
+    iyy0, diyy = data.iyy_empty, (data.iyy_full - data.iyy_empty) / data.max_fuel_mass
+    tau_e, rate_e, tau_t = data.elevator_time_constant, data.elevator_rate_limit, data.engine_time_constant
+
+    def terms(s, elevator_command, throttle_command, with_condition):
+        u, w, q, _x, z, theta, fuel, elevator, power = s
+        rho, sound_speed = atmosphere(-z)
+        v2 = u * u + w * w
+        v = sqrt(v2)
+        alpha = atan2(w, u)
+        mach = v / sound_speed
+        qbar_s = 0.5 * rho * v2 * s_ref
+        chord_hat = chord / (2.0 * v)
+
+        cl, cd, cm = coefficients(alpha, mach, q * chord_hat, 0.0, elevator)
+        t_max = max_thrust(rho, mach)
+        thrust = power * t_max if fuel > 0.0 else 0.0
+        mass = zero_fuel_mass + fuel
+
+        lift = qbar_s * cl
+        drag = qbar_s * cd
+        cos_a = u / v
+        sin_a = w / v
+        weight = mass * G0
+        fx = -drag * cos_a + lift * sin_a + thrust * cos_mu - weight * sin(theta)
+        fz = -drag * sin_a - lift * cos_a - thrust * sin_mu + weight * cos(theta)
+        u_dot = fx / mass - q * w
+        w_dot = fz / mass + q * u
+
+        # Lift due to alpha_dot: dL/m = k_ad alpha_dot with alpha_dot = (u w_dot - w u_dot) / V^2,
+        # so alpha_dot = alpha_dot(without that lift) / (1 + k_ad / V).
+        k_ad = qbar_s * cl_ad * chord_hat / mass
+        alpha_dot = (u * w_dot - w * u_dot) / v2 / (1.0 + k_ad / v)
+        u_dot += k_ad * alpha_dot * sin_a
+        w_dot -= k_ad * alpha_dot * cos_a
+        moment = qbar_s * chord * (cm + cm_ad * alpha_dot * chord_hat) + thrust * e_t
+        q_dot = moment / (iyy0 + diyy * fuel)
+
+        gamma = theta - alpha
+        x_dot = v * cos(gamma)
+        z_dot = -v * sin(gamma)
+        flow = fuel_flow(thrust, power, mach, sound_speed) if fuel_burn else 0.0
+
+        elevator_rate = (elevator_command - elevator) / tau_e
+        if elevator_rate > rate_e:
+            elevator_rate = rate_e
+        elif elevator_rate < -rate_e:
+            elevator_rate = -rate_e
+        power_rate = (throttle_command - power) / tau_t
+
+        derivative = (u_dot, w_dot, q_dot, x_dot, z_dot, q, -flow, elevator_rate, power_rate)
+        if not with_condition:
+            return derivative
+        condition = (-z, v, alpha, gamma, mach, (u * u_dot + w * w_dot) / v, -z_dot, thrust, t_max, drag, mass, flow)
+        return derivative, condition
+
+    return terms

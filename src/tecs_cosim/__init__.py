@@ -1,0 +1,1 @@
+"""Host package: contract, FMU build support, co-simulation runner and design tools."""

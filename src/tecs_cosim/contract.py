@@ -1,0 +1,126 @@
+"""The interface contract: every FMU variable, its causality, unit and description, in one place.
+
+`build_fmus.py` generates each FMU's own interface module from these tables (under a name unique
+to that FMU), the wrappers register their variables from it, `build_fmus.py` writes the units into
+each `modelDescription.xml` from it, and the contract tests compare the built FMUs against it.
+Units are SI, angles in radians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
+from citation_plant.data import CITATION_II
+
+# FMI unit name -> (declared type name, SI base-unit exponents)
+UNITS: dict[str, tuple[str, dict[str, int]]] = {
+    "1": ("Dimensionless", {}),
+    "m": ("Length", {"m": 1}),
+    "m2": ("Area", {"m": 2}),
+    "m/s": ("Velocity", {"m": 1, "s": -1}),
+    "m/s2": ("Acceleration", {"m": 1, "s": -2}),
+    "rad": ("Angle", {"rad": 1}),
+    "rad/s": ("AngularVelocity", {"rad": 1, "s": -1}),
+    "kg": ("Mass", {"kg": 1}),
+    "kg/s": ("MassFlowRate", {"kg": 1, "s": -1}),
+    "kg.m2": ("MomentOfInertia", {"kg": 1, "m": 2}),
+    "N": ("Force", {"kg": 1, "m": 1, "s": -2}),
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable.
+
+    `start` is the default of an input or parameter; None where the FMU computes it (an input
+    whose default is the trim, an output, a calculated parameter).
+    """
+
+    name: str
+    causality: str  # "input", "output", "parameter" or "calculatedParameter"
+    unit: str  # a key of UNITS ("" for Boolean and Integer variables)
+    description: str
+    type: str = "Real"  # "Real", "Integer" or "Boolean"
+    start: float | bool | None = None
+
+    @property
+    def variability(self) -> str:
+        if self.causality in ("parameter", "calculatedParameter"):
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+    @property
+    def initial(self) -> str | None:
+        if self.causality == "input":
+            return None
+        if self.causality == "calculatedParameter":
+            return "calculated"
+        return "exact"
+
+    def as_dict(self) -> dict:
+        """Plain-data form, written into the FMU's generated interface module."""
+        return {
+            "name": self.name,
+            "causality": self.causality,
+            "variability": self.variability,
+            "initial": self.initial,
+            "type": self.type,
+            "unit": self.unit,
+            "description": self.description,
+            "start": self.start,
+        }
+
+
+def _data_parameter(field: str, unit: str, description: str) -> Variable:
+    return Variable(field, "parameter", unit, description, start=getattr(CITATION_II, field))
+
+
+AIRCRAFT3DOF: tuple[Variable, ...] = (
+    Variable("elevator_command", "input", "rad", "Elevator command, trailing edge down positive (default: trim)"),
+    Variable("throttle_command", "input", "1", "Throttle command in [0, 1] (default: trim)"),
+    Variable("initial_altitude", "parameter", "m", "Altitude of the trimmed start", start=DEFAULT_ALTITUDE),
+    Variable("initial_airspeed", "parameter", "m/s", "True airspeed of the trimmed start", start=DEFAULT_AIRSPEED),
+    Variable("initial_mass", "parameter", "kg", "Gross mass at the start", start=DEFAULT_MASS),
+    Variable("initial_flight_path_angle", "parameter", "rad", "Flight path angle of the trimmed start", start=0.0),
+    Variable("fuel_burn", "parameter", "", "Engines consume fuel: mass and Iyy vary", type="Boolean", start=False),
+    _data_parameter("wing_area", "m2", "Wing reference area S"),
+    _data_parameter("mean_aerodynamic_chord", "m", "Mean aerodynamic chord c"),
+    _data_parameter("basic_empty_mass", "kg", "Basic empty mass BEW"),
+    _data_parameter("max_fuel_mass", "kg", "Maximum fuel mass MFW"),
+    _data_parameter("max_takeoff_mass", "kg", "Maximum take-off mass MTOW"),
+    _data_parameter("iyy_empty", "kg.m2", "Pitch moment of inertia with no fuel"),
+    _data_parameter("iyy_full", "kg.m2", "Pitch moment of inertia with full fuel"),
+    _data_parameter("max_thrust_sea_level", "N", "Maximum thrust of both engines at sea level, static"),
+    _data_parameter("thrust_line_angle", "rad", "Thrust line angle mu_T to the body x axis"),
+    _data_parameter("thrust_eccentricity", "m", "Thrust line eccentricity e_T; pitching moment T e_T"),
+    Variable("trim_elevator", "calculatedParameter", "rad", "Elevator of the trimmed start"),
+    Variable("trim_throttle", "calculatedParameter", "1", "Throttle of the trimmed start"),
+    Variable("trim_angle_of_attack", "calculatedParameter", "rad", "Angle of attack of the trimmed start"),
+    Variable("altitude", "output", "m", "Geopotential altitude h = -z_E"),
+    Variable("true_airspeed", "output", "m/s", "True airspeed V"),
+    Variable("flight_path_angle", "output", "rad", "Flight path angle gamma = theta - alpha"),
+    Variable("airspeed_rate", "output", "m/s2", "Rate of change of true airspeed dV/dt"),
+    Variable("climb_rate", "output", "m/s", "Rate of climb dh/dt"),
+    Variable("pitch_angle", "output", "rad", "Pitch angle theta"),
+    Variable("pitch_rate", "output", "rad/s", "Pitch rate q"),
+    Variable("angle_of_attack", "output", "rad", "Angle of attack alpha"),
+    Variable("mach", "output", "1", "Flight Mach number"),
+    Variable("mass", "output", "kg", "Gross mass"),
+    Variable("fuel_mass", "output", "kg", "Fuel mass on board"),
+    Variable("fuel_flow", "output", "kg/s", "Fuel mass flow of both engines"),
+    Variable("thrust", "output", "N", "Thrust of both engines"),
+    Variable("max_thrust", "output", "N", "Maximum thrust available at the current altitude and Mach"),
+    Variable("elevator", "output", "rad", "Elevator deflection (servo output)"),
+    Variable("throttle", "output", "1", "Engine power setting (after the spool lag); thrust / max_thrust"),
+    Variable("body_velocity_u", "output", "m/s", "Body-axis velocity component u"),
+    Variable("body_velocity_w", "output", "m/s", "Body-axis velocity component w"),
+    Variable("ground_distance", "output", "m", "Horizontal distance flown x_E"),
+)
+
+FMUS: dict[str, tuple[Variable, ...]] = {"Aircraft3DoF": AIRCRAFT3DOF}
+
+
+def variables(fmu: str, causality: str | None = None) -> tuple[Variable, ...]:
+    """The contract's variables of one FMU, optionally of one causality."""
+    return tuple(v for v in FMUS[fmu] if causality is None or v.causality == causality)
