@@ -7,10 +7,11 @@ initialization ends; inputs the master has not set hold the trim commands.
 
 from dataclasses import replace
 
-from aircraft3dof_interface import VARIABLES
-from citation_plant import CITATION_II, Aircraft, PlantError, TrimError
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
+
+from aircraft3dof_interface import VARIABLES
+from citation_plant import CITATION_II, Aircraft, PlantError, TrimError
 
 _TYPES = {"Real": Real, "Boolean": Boolean}
 _DATA_FIELDS = set(CITATION_II.__dataclass_fields__)
@@ -28,6 +29,7 @@ class Aircraft3DoF(Fmi2Slave):
         super().__init__(**kwargs)
         self._parameters = {v["name"]: v["start"] for v in VARIABLES if v["causality"] == "parameter"}
         self._inputs_set: set[str] = set()
+        self._failure = ""  # why initialization failed; every step is then refused
         self._start_plant()
         for v in VARIABLES:
             self._register(v)
@@ -82,13 +84,19 @@ class Aircraft3DoF(Fmi2Slave):
         self._outputs = self._aircraft.outputs()
 
     def exit_initialization_mode(self):
+        # pythonfmu turns an exception here into fmi2Fatal and ignores return values, so a failed
+        # trim is logged as an error and every later step is refused (fmi2Discard).
         try:
             self._start_plant()
+            self._failure = ""
         except (PlantError, TrimError) as error:
-            self.log(f"initialization failed: {error}", Fmi2Status.error)
-            raise
+            self._failure = f"initialization failed: {error}"
+            self.log(self._failure, Fmi2Status.error)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        if self._failure:
+            self.log(f"t = {current_time:.6g} s: step refused, {self._failure}", Fmi2Status.discard)
+            return False
         try:
             notes = self._aircraft.step(step_size, self._inputs["elevator_command"], self._inputs["throttle_command"])
         except PlantError as error:

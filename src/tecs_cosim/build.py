@@ -33,9 +33,7 @@ class FmuSource:
     step_size: float = 0.02
 
 
-SOURCES = (
-    FmuSource("Aircraft3DoF", "aircraft3dof", "aircraft3dof.py", ("citation_plant",), "aircraft3dof_interface"),
-)
+SOURCES = (FmuSource("Aircraft3DoF", "aircraft3dof", "aircraft3dof.py", ("citation_plant",), "aircraft3dof_interface"),)
 
 
 def interface_module_text(model: str) -> str:

@@ -59,12 +59,7 @@ def coefficient_model(data: AircraftData):
         x_sep = 0.5 * (1.0 - tanh(sharpness * (alpha - alpha_star)))  # Kirchhoff, 1 = attached
         cl_attached = k * (cl0 + cl_alpha * alpha)
         stall = 0.5 * (1.0 + sqrt(x_sep))
-        cl = (
-            cl_attached * stall * stall
-            + cl_q * pitch_rate_hat
-            + cl_alpha_dot * alpha_dot_hat
-            + k * cl_de * elevator
-        )
+        cl = cl_attached * stall * stall + cl_q * pitch_rate_hat + cl_alpha_dot * alpha_dot_hat + k * cl_de * elevator
         cd = cd0 + k_induced * cl_attached * cl_attached + cd_de * abs(elevator)
         if mach > m_crit:
             cd += rise * (mach - m_crit) ** 4  # Lock's fourth-power drag rise

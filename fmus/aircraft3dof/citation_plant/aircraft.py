@@ -11,7 +11,7 @@ import math
 from .atmosphere import density_and_sound_speed
 from .data import CITATION_II, AircraftData
 from .dynamics import Dynamics, FlightCondition
-from .trim import TrimError, trim
+from .trim import trim
 
 DEFAULT_ALTITUDE = 7000.0  # the paper's test point [m]
 DEFAULT_MACH = 0.54  # the paper's test point [1]
@@ -34,15 +34,6 @@ class InputError(PlantError):
 
 class EnvelopeError(PlantError):
     """The step would take the aircraft out of the model's valid domain."""
-
-
-__all__ = [
-    "Aircraft",
-    "EnvelopeError",
-    "InputError",
-    "PlantError",
-    "TrimError",
-]
 
 
 class Aircraft:
@@ -78,9 +69,17 @@ class Aircraft:
         flight_path_angle: float = 0.0,
         data: AircraftData = CITATION_II,
     ):
-        for name, value in (("altitude", altitude), ("true_airspeed", true_airspeed), ("mass", mass)):
+        for name, value in (
+            ("altitude", altitude),
+            ("true_airspeed", true_airspeed),
+            ("mass", mass),
+            ("flight_path_angle", flight_path_angle),
+        ):
             if not math.isfinite(value):
                 raise InputError(f"initial {name} = {value} is not finite")
+        for name, value in vars(data).items():
+            if not math.isfinite(value):
+                raise InputError(f"{name} = {value} is not finite")
         if not 0.0 <= altitude <= data.max_altitude:
             raise InputError(f"initial altitude = {altitude} m is outside [0, {data.max_altitude}] m")
         if not data.basic_empty_mass <= mass <= data.max_takeoff_mass:
@@ -106,8 +105,13 @@ class Aircraft:
         if not (math.isfinite(dt) and dt > 0.0):
             raise InputError(f"communication step size = {dt} s: it must be finite and positive")
         notes: list[str] = []
-        elevator = self._checked("elevator_command", elevator_command, ELEVATOR_COMMAND_RANGE,
-                                 (self.data.elevator_min, self.data.elevator_max), notes)
+        elevator = self._checked(
+            "elevator_command",
+            elevator_command,
+            ELEVATOR_COMMAND_RANGE,
+            (self.data.elevator_min, self.data.elevator_max),
+            notes,
+        )
         throttle = self._checked("throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes)
         new_state = self.dynamics.step(self.state, dt, elevator, throttle)
         _, condition = self.dynamics.evaluate(new_state, elevator, throttle)
@@ -119,7 +123,9 @@ class Aircraft:
 
     def _checked(self, name: str, value: float, accepted: tuple, limits: tuple, notes: list[str]) -> float:
         """The command clipped to its limits; InputError if it is not finite or far outside."""
-        if not math.isfinite(value) or not accepted[0] <= value <= accepted[1]:
+        if not math.isfinite(value):
+            raise InputError(f"{name} = {value} is not finite")
+        if not accepted[0] <= value <= accepted[1]:
             raise InputError(f"{name} = {value} is outside the accepted range [{accepted[0]:.4g}, {accepted[1]:.4g}]")
         clipped = min(max(value, limits[0]), limits[1])
         if clipped != value and name not in self._clip_reported:

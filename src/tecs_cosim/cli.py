@@ -1,0 +1,95 @@
+"""Command-line interface: `tecs-cosim <command>`; `tecs-cosim --help` lists the commands."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+from .plots import plot_plant_run
+from .single_fmu import simulate
+
+DEFAULT_DIST = Path("dist")
+
+
+def _parse_assignment(text: str) -> tuple[str, float | bool]:
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    if value.lower() in ("true", "false"):
+        return name.strip(), value.lower() == "true"
+    try:
+        return name.strip(), float(value)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"{text!r}: value is not a number or true/false") from error
+
+
+def write_csv(result, path: Path) -> None:
+    """One row per communication point, first column `time`."""
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(result.names)
+        writer.writerows(result.values.tolist())
+
+
+def fly_trim(args: argparse.Namespace) -> int:
+    """Fly the plant FMU alone with its inputs held at the trim it reports."""
+    fmu = args.fmu
+    if not fmu.exists():
+        print(f"error: {fmu} not found; build it with `python build_fmus.py`", file=sys.stderr)
+        return 2
+    start_values = dict(args.set or [])
+    try:
+        result = simulate(fmu, args.stop_time, args.step, start_values)
+    except (RuntimeError, KeyError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    args.out.mkdir(parents=True, exist_ok=True)
+    csv_path, png_path = args.out / "fly-trim.csv", args.out / "fly-trim.png"
+    write_csv(result, csv_path)
+    plot_plant_run(result, png_path, f"Aircraft3DoF at its trim, inputs held ({fmu.name})")
+    h, v = result["altitude"], result["true_airspeed"]
+    print(f"Aircraft3DoF flown {args.stop_time:g} s at its trim, step {args.step:g} s")
+    print(f"  start: altitude {h[0]:.3f} m, true airspeed {v[0]:.4f} m/s, Mach {result['mach'][0]:.4f}")
+    print(
+        f"  trim:  alpha {math.degrees(result['angle_of_attack'][0]):.3f} deg, "
+        f"elevator {math.degrees(result['elevator'][0]):.3f} deg, throttle {result['throttle'][0]:.4f}"
+    )
+    print(f"  worst drift: altitude {abs(h - h[0]).max():.2e} m, airspeed {abs(v - v[0]).max():.2e} m/s")
+    print(f"  wrote {csv_path} and {png_path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    fly = commands.add_parser(
+        "fly-trim",
+        help="fly the Aircraft3DoF FMU alone, inputs held at its trim; write CSV and plot",
+        description="Fly dist/Aircraft3DoF.fmu with its inputs at the trim it computes from its parameters.",
+    )
+    fly.add_argument("--fmu", type=Path, default=DEFAULT_DIST / "Aircraft3DoF.fmu", help="plant FMU")
+    fly.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    fly.add_argument("--stop-time", type=float, default=120.0, help="simulated time [s] (default 120)")
+    fly.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
+    fly.add_argument(
+        "--set",
+        type=_parse_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="set a parameter before initialization, e.g. --set initial_altitude=3000 (repeatable)",
+    )
+    fly.set_defaults(func=fly_trim)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
