@@ -1,0 +1,122 @@
+"""The stepping plant: trimmed start, input and envelope checks, actuators, determinism."""
+
+import math
+
+import pytest
+from citation_plant import CITATION_II, Aircraft, EnvelopeError, InputError, TrimError
+from tecs_cosim.contract import variables
+
+
+def test_outputs_are_exactly_the_contract_outputs():
+    names = [v.name for v in variables("Aircraft3DoF", "output")]
+    assert list(Aircraft().outputs()) == names
+
+
+def test_held_trim_flies_level_in_process():
+    aircraft = Aircraft()
+    start = aircraft.outputs()
+    for _ in range(6000):
+        aircraft.step(0.02, aircraft.trim_point.elevator, aircraft.trim_point.throttle)
+    end = aircraft.outputs()
+    assert abs(end["altitude"] - start["altitude"]) < 1e-6
+    assert abs(end["true_airspeed"] - start["true_airspeed"]) < 1e-6
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 1e6, -3.0])
+def test_bad_throttle_is_refused_and_state_kept(bad):
+    aircraft = Aircraft()
+    before = aircraft.get_state()
+    with pytest.raises(InputError, match="throttle_command"):
+        aircraft.step(0.02, 0.0, bad)
+    assert aircraft.get_state() == before
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, 10.0])
+def test_bad_elevator_is_refused(bad):
+    aircraft = Aircraft()
+    with pytest.raises(InputError, match="elevator_command"):
+        aircraft.step(0.02, bad, 0.5)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.02, math.nan, math.inf])
+def test_bad_step_size_is_refused(dt):
+    aircraft = Aircraft()
+    before = aircraft.get_state()
+    with pytest.raises(InputError, match="step size"):
+        aircraft.step(dt, 0.0, 0.5)
+    assert aircraft.get_state() == before
+
+
+def test_throttle_slightly_above_one_is_clipped_and_reported_once():
+    aircraft = Aircraft()
+    first = aircraft.step(0.02, aircraft.trim_point.elevator, 1.02)
+    second = aircraft.step(0.02, aircraft.trim_point.elevator, 1.02)
+    assert len(first) == 1 and "throttle_command" in first[0] and "clipped" in first[0]
+    assert second == []
+    assert aircraft.throttle_command == 1.0
+
+
+def test_descending_through_sea_level_is_refused():
+    aircraft = Aircraft(altitude=5.0, true_airspeed=120.0, flight_path_angle=-0.1)
+    with pytest.raises(EnvelopeError, match="below sea level"):
+        for _ in range(500):
+            aircraft.step(0.02, aircraft.trim_point.elevator, aircraft.trim_point.throttle)
+    assert aircraft.outputs()["altitude"] >= 0.0
+
+
+def test_leaving_the_speed_domain_is_refused():
+    aircraft = Aircraft(altitude=3000.0, true_airspeed=70.0)
+    with pytest.raises(EnvelopeError, match="airspeed|angle of attack"):
+        for _ in range(5000):  # full nose-up elevator at idle: the aircraft stalls and slows down
+            aircraft.step(0.02, CITATION_II.elevator_min, 0.0)
+
+
+def test_bad_initial_conditions():
+    with pytest.raises(InputError, match="altitude"):
+        Aircraft(altitude=-10.0)
+    with pytest.raises(InputError, match="mass"):
+        Aircraft(mass=9000.0)
+    with pytest.raises(InputError, match="true_airspeed"):
+        Aircraft(true_airspeed=math.nan)
+    with pytest.raises(TrimError):
+        Aircraft(altitude=0.0, true_airspeed=35.0)
+
+
+def test_elevator_servo_rate_limit_and_engine_lag():
+    aircraft = Aircraft()
+    trim = aircraft.trim_point
+    aircraft.step(0.1, trim.elevator + math.radians(10.0), trim.throttle)
+    # 10 deg asked, the servo moves at most 20 deg/s: 2 deg in 0.1 s
+    assert aircraft.state[7] - trim.elevator == pytest.approx(math.radians(2.0), rel=1e-9)
+    aircraft = Aircraft()
+    aircraft.step(CITATION_II.engine_time_constant, trim.elevator, 1.0)
+    # first-order lag: 63.2 % of the way after one time constant
+    assert (aircraft.state[8] - trim.throttle) / (1.0 - trim.throttle) == pytest.approx(1 - math.exp(-1), rel=1e-6)
+
+
+def test_fuel_burn_reduces_mass_and_inertia():
+    aircraft = Aircraft(fuel_burn=True)
+    flow = aircraft.condition.fuel_flow
+    print(f"\nfuel flow at 7000 m / M 0.54 trim: {flow * 3600:.0f} kg/h")
+    assert 300.0 < flow * 3600 < 700.0  # the data sheet's TSFC model gives about 520 kg/h here
+    for _ in range(500):
+        aircraft.step(0.02, aircraft.trim_point.elevator, aircraft.trim_point.throttle)
+    assert aircraft.outputs()["mass"] == pytest.approx(6000.0 - flow * 10.0, rel=1e-5)
+
+
+def test_same_inputs_same_results_bit_for_bit():
+    def run():
+        aircraft = Aircraft(fuel_burn=True)
+        for i in range(300):
+            aircraft.step(0.02, aircraft.trim_point.elevator + 0.01 * math.sin(i / 10), 0.9)
+        return aircraft.get_state()
+
+    assert run() == run()
+
+
+def test_substeps_are_at_most_10_ms():
+    a, b = Aircraft(), Aircraft()
+    a.step(0.05, 0.0, 0.9)  # five RK4 substeps of 0.01 s
+    for _ in range(5):
+        b.step(0.01, 0.0, 0.9)
+    assert a.state == pytest.approx(b.state, rel=1e-12, abs=1e-12)
