@@ -7,15 +7,18 @@ pythonfmu 0.7 writes no units. `<UnitDefinitions>` and `<TypeDefinitions>` go af
 
 from __future__ import annotations
 
+import importlib
 import pprint
 import shutil
+import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from pythonfmu import FmuBuilder
+from pythonfmu import FmuBuilder, Real
+from pythonfmu.variables import ScalarVariable
 
 from .contract import FMUS, UNITS, Variable
 
@@ -71,8 +74,25 @@ def build_fmu(source: FmuSource, root: Path, dest: Path) -> Path:
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )
-    add_units_and_structure(Path(fmu), FMUS[source.model], source)
+        starts = exact_start_values(stage, source)
+    add_units_and_structure(Path(fmu), FMUS[source.model], source, starts)
     return Path(fmu)
+
+
+def exact_start_values(stage: Path, source: FmuSource) -> dict[str, str]:
+    """Real start values written with 17 significant digits (pythonfmu writes 16, which does not
+    round-trip a double), read from a fresh instance of the staged wrapper."""
+    sys.path.insert(0, str(stage))
+    try:
+        module = importlib.import_module(Path(source.script).stem)  # already imported by pythonfmu
+        slave = getattr(module, source.model)(instance_name="build", resources=str(stage))
+    finally:
+        sys.path.remove(str(stage))
+    return {
+        v.name: repr(float(v.getter()))
+        for v in slave.vars.values()
+        if isinstance(v, Real) and ScalarVariable.requires_start(v)
+    }
 
 
 def _unit_definitions(used: set[str]) -> tuple[ET.Element, ET.Element]:
@@ -88,9 +108,11 @@ def _unit_definitions(used: set[str]) -> tuple[ET.Element, ET.Element]:
     return units, types
 
 
-def add_units_and_structure(fmu: Path, contract: tuple[Variable, ...], source: FmuSource) -> None:
-    """Rewrite the FMU's modelDescription.xml with units, declared types, default experiment and
-    initial unknowns, keeping everything else (the GUID in particular)."""
+def add_units_and_structure(
+    fmu: Path, contract: tuple[Variable, ...], source: FmuSource, starts: dict[str, str]
+) -> None:
+    """Rewrite the FMU's modelDescription.xml with units, declared types, exact start values, the
+    default experiment and initial unknowns, keeping everything else (the GUID in particular)."""
     with zipfile.ZipFile(fmu) as z:
         entries = {info.filename: z.read(info.filename) for info in z.infolist()}
     root = ET.fromstring(entries["modelDescription.xml"])
@@ -118,6 +140,8 @@ def add_units_and_structure(fmu: Path, contract: tuple[Variable, ...], source: F
         if real is not None:
             real.set("declaredType", UNITS[variable.unit][0])
             real.set("unit", variable.unit)
+            if variable.name in starts:
+                real.set("start", starts[variable.name])
 
     structure = root.find("ModelStructure")
     calculated = [v.name for v in contract if v.causality == "calculatedParameter"]

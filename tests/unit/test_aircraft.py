@@ -3,6 +3,7 @@
 import math
 
 import pytest
+
 from citation_plant import CITATION_II, Aircraft, EnvelopeError, InputError, TrimError
 from tecs_cosim.contract import variables
 

@@ -1,6 +1,7 @@
 """ISA against the published table (US Standard Atmosphere 1976 / ICAO, geopotential altitude)."""
 
 import pytest
+
 from citation_plant.atmosphere import isa
 
 # altitude [m]: temperature [K], pressure [Pa], density [kg/m3], speed of sound [m/s]

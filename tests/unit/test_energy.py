@@ -5,6 +5,7 @@ import math
 import random
 
 import pytest
+
 from citation_plant import CITATION_II
 from citation_plant.atmosphere import G0
 from citation_plant.dynamics import Dynamics

@@ -4,6 +4,7 @@ import math
 
 import control
 import numpy as np
+
 from citation_plant import CITATION_II, Aircraft, trim
 from citation_plant.aircraft import DEFAULT_AIRSPEED
 from tecs_cosim.linearize import OUTPUTS, linearize, longitudinal_modes

@@ -3,6 +3,7 @@
 import math
 
 import pytest
+
 from citation_plant import CITATION_II, TrimError, trim
 from citation_plant.aircraft import DEFAULT_AIRSPEED
 from citation_plant.atmosphere import density_and_sound_speed

@@ -1,0 +1,66 @@
+"""A small FMI 2.0 co-simulation instance for the contract tests: variables by name, log kept."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+
+from tecs_cosim.single_fmu import logging_callbacks
+
+DISCARD = 2
+
+
+class Instance:
+    """One instantiated FMU; `step` returns the FMI status instead of raising on discard."""
+
+    def __init__(self, fmu: Path, name: str = "instance"):
+        self.md = read_model_description(str(fmu))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.type = {v.name: v.type for v in self.md.modelVariables}
+        self.log: list[str] = []
+        self._callbacks = logging_callbacks(self.log)
+        self._dir = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="fmu_"))
+        self.slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.slave.instantiate(loggingOn=True, callbacks=self._callbacks)
+        self.time = 0.0
+
+    def initialize(self, **start) -> Instance:
+        self.slave.setupExperiment(startTime=0.0)
+        self.set(**start)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+        self.time = 0.0
+        return self
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            if self.type[name] == "Boolean":
+                self.slave.setBoolean([self.vr[name]], [bool(value)])
+            else:
+                self.slave.setReal([self.vr[name]], [float(value)])
+
+    def get(self, *names: str) -> list[float]:
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    def step(self, dt: float = 0.02) -> int:
+        try:
+            self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=dt)
+        except FMICallException as error:
+            return error.status
+        self.time += dt
+        return 0
+
+    def close(self) -> None:
+        self.slave.terminate()
+        self.slave.freeInstance()
+        shutil.rmtree(self._dir, ignore_errors=True)

@@ -1,0 +1,227 @@
+"""The built Aircraft3DoF.fmu against the interface contract and the behaviour DESIGN.md sets."""
+
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+from fmi_instance import DISCARD, Instance
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+from citation_plant import Aircraft
+from tecs_cosim.contract import UNITS, variables
+
+MODEL = "Aircraft3DoF"
+
+
+@pytest.fixture
+def instance(plant_fmu):
+    created = []
+
+    def make(name="plant", **start):
+        inst = Instance(plant_fmu, name).initialize(**start)
+        created.append(inst)
+        return inst
+
+    yield make
+    for inst in created:
+        inst.close()
+
+
+def test_fmpy_validate_reports_no_problems(plant_fmu):
+    assert validate_fmu(str(plant_fmu)) == []
+
+
+def test_variables_equal_the_contract(plant_fmu):
+    md = read_model_description(str(plant_fmu))
+    built = {v.name: v for v in md.modelVariables}
+    contract = variables(MODEL)
+    assert list(built) == [v.name for v in contract]
+    for v in contract:
+        b = built[v.name]
+        assert b.causality == v.causality, v.name
+        assert b.variability == v.variability, v.name
+        assert b.type == v.type, v.name
+        assert b.description == v.description, v.name
+        if v.type == "Real":
+            assert b.unit == v.unit, v.name
+            assert b.declaredType.name == UNITS[v.unit][0], v.name
+        if v.type == "Boolean":
+            assert b.start == str(v.start).lower(), v.name
+        elif v.start is not None:
+            assert b.start is not None and float(b.start) == float(v.start), v.name
+
+
+def test_units_are_declared_with_si_base_units(plant_fmu):
+    md = read_model_description(str(plant_fmu))
+    for unit in md.unitDefinitions:
+        _, exponents = UNITS[unit.name]
+        base = unit.baseUnit
+        got = {k: getattr(base, k) for k in ("kg", "m", "s", "rad") if base is not None and getattr(base, k)}
+        assert got == exponents, unit.name
+
+
+def test_unit_definitions_sit_between_cosimulation_and_log_categories(plant_fmu):
+    with zipfile.ZipFile(plant_fmu) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    tags = [child.tag for child in root]
+    assert tags.index("CoSimulation") < tags.index("UnitDefinitions") < tags.index("TypeDefinitions")
+    assert tags.index("TypeDefinitions") < tags.index("LogCategories")
+
+
+def test_start_values_are_the_trim_at_default_parameters(plant_fmu):
+    md = read_model_description(str(plant_fmu))
+    start = {v.name: float(v.start) for v in md.modelVariables if v.type == "Real" and v.start is not None}
+    aircraft = Aircraft()
+    assert start["elevator_command"] == aircraft.trim_point.elevator
+    assert start["throttle_command"] == aircraft.trim_point.throttle
+    for name, value in aircraft.outputs().items():
+        assert start[name] == value, name
+
+
+def test_outputs_and_trim_exact_from_time_zero(instance):
+    plant = instance(initial_altitude=3000.0, initial_airspeed=140.0, initial_mass=5500.0)
+    reference = Aircraft(altitude=3000.0, true_airspeed=140.0, mass=5500.0)
+    names = list(reference.outputs())
+    assert plant.get(*names) == list(reference.outputs().values())
+    trim = reference.trim_point
+    assert plant.get("trim_elevator", "trim_throttle", "trim_angle_of_attack") == [
+        trim.elevator,
+        trim.throttle,
+        trim.angle_of_attack,
+    ]
+    # Inputs the master has not set hold the trim of the parameters actually used.
+    assert plant.get("elevator_command", "throttle_command") == [trim.elevator, trim.throttle]
+
+
+def test_fmpy_simulate_with_defaults_flies_level(plant_fmu):
+    """What `fmpy simulate dist/Aircraft3DoF.fmu --stop-time 120` does: inputs at their start."""
+    result = simulate_fmu(str(plant_fmu), stop_time=120.0, step_size=0.02, output_interval=0.02)
+    h, v = result["altitude"], result["true_airspeed"]
+    assert result["time"][-1] == pytest.approx(120.0)
+    assert abs(h - h[0]).max() < 0.5
+    assert abs(v - v[0]).max() < 0.05
+
+
+def test_fmpy_simulate_command_line(plant_fmu, tmp_path):
+    out = tmp_path / "out.csv"
+    cmd = [sys.executable, "-m", "fmpy", "simulate", str(plant_fmu), "--stop-time", "120", "--output-file", str(out)]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+    rows = out.read_text().splitlines()
+    header = [name.strip('"') for name in rows[0].split(",")]
+    last = dict(zip(header, map(float, rows[-1].split(","))))
+    first = dict(zip(header, map(float, rows[1].split(","))))
+    assert last["time"] == pytest.approx(120.0)
+    assert abs(last["altitude"] - first["altitude"]) < 0.5
+    assert abs(last["true_airspeed"] - first["true_airspeed"]) < 0.05
+
+
+def test_fuel_burn_drift_is_the_slow_one_of_the_mass_loss(plant_fmu):
+    burn = simulate_fmu(str(plant_fmu), stop_time=120.0, step_size=0.02, start_values={"fuel_burn": True})
+    burnt = burn["mass"][0] - burn["mass"][-1]
+    used = np.trapezoid(burn["fuel_flow"], burn["time"])
+    dh = burn["altitude"][-1] - burn["altitude"][0]
+    dv = burn["true_airspeed"][-1] - burn["true_airspeed"][0]
+    print(f"\nfuel burn on, 120 s: {burnt:.2f} kg burnt, altitude {dh:+.2f} m, airspeed {dv:+.3f} m/s")
+    assert burnt == pytest.approx(used, rel=1e-3)
+    assert 10.0 < burnt < 25.0  # about 520 kg/h
+    # Lighter at the same controls: the aircraft climbs slowly; nothing else moves it.
+    assert 0.0 < dh < 10.0
+    assert abs(dv) < 0.5
+
+
+def test_two_instances_are_independent(instance):
+    a, b = instance("a"), instance("b")
+    a.set(throttle_command=1.0)
+    for _ in range(200):
+        assert a.step() == 0
+        assert b.step() == 0
+    va, vb = a.get("true_airspeed")[0], b.get("true_airspeed")[0]
+    assert va > vb + 0.5
+    assert vb == pytest.approx(Aircraft().outputs()["true_airspeed"], abs=1e-9)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 50.0])
+def test_bad_input_is_discarded_with_its_name_and_state_kept(instance, bad):
+    plant = instance()
+    for _ in range(10):
+        plant.step()
+    names = [v.name for v in variables(MODEL, "output")]
+    before = plant.get(*names)
+    plant.set(throttle_command=bad)
+    assert plant.step() == DISCARD
+    assert any("DISCARD" in line and "throttle_command" in line for line in plant.log)
+    assert plant.get(*names) == before
+    plant.set(throttle_command=0.8)
+    assert plant.step() == 0  # the master can recover
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.02])
+def test_bad_step_size_is_discarded(instance, dt):
+    plant = instance()
+    assert plant.step(dt) == DISCARD
+    assert any("step size" in line for line in plant.log)
+
+
+def test_throttle_just_above_one_is_clipped_and_logged_once(instance):
+    plant = instance()
+    plant.set(throttle_command=1.02)
+    for _ in range(5):
+        assert plant.step() == 0
+    clipped = [line for line in plant.log if "clipped" in line]
+    assert len(clipped) == 1 and "throttle_command" in clipped[0] and clipped[0].startswith("[WARNING]")
+
+
+def test_leaving_the_valid_domain_is_refused_with_a_message(instance):
+    plant = instance(initial_altitude=20.0, initial_airspeed=120.0, initial_flight_path_angle=-0.1)
+    statuses = [plant.step() for _ in range(200)]
+    assert DISCARD in statuses
+    assert any("below sea level" in line for line in plant.log)
+    assert plant.get("altitude")[0] >= 0.0
+
+
+def test_failed_initialization_is_logged_and_steps_refused(instance):
+    plant = instance(initial_altitude=-5.0)
+    assert any("[ERROR]" in line and "altitude" in line for line in plant.log)
+    assert plant.step() == DISCARD
+
+
+def test_reset_gives_a_fresh_start(instance):
+    plant = instance()
+    fresh = plant.get("altitude", "true_airspeed", "throttle_command")
+    plant.set(throttle_command=1.0)
+    for _ in range(100):
+        plant.step()
+    plant.slave.reset()
+    plant.initialize()
+    assert plant.get("altitude", "true_airspeed", "throttle_command") == fresh
+
+
+@pytest.mark.parametrize("serialize", [False, True])
+def test_saved_state_continues_bit_for_bit(instance, serialize):
+    plant = instance(fuel_burn=True)
+    names = [v.name for v in variables(MODEL, "output")]
+    plant.set(throttle_command=0.95)
+    for _ in range(50):
+        plant.step()
+    state = plant.slave.getFMUstate()
+    if serialize:
+        state = plant.slave.deSerializeFMUstate(plant.slave.serializeFMUstate(state))
+    t0 = plant.time
+    plant.set(elevator_command=-0.02)
+    for _ in range(100):
+        plant.step()
+    uninterrupted = plant.get(*names)
+    plant.set(elevator_command=0.05)  # disturb, then go back
+    for _ in range(30):
+        plant.step()
+    plant.slave.setFMUstate(state)
+    plant.time = t0
+    plant.set(elevator_command=-0.02)
+    for _ in range(100):
+        plant.step()
+    assert plant.get(*names) == uninterrupted
