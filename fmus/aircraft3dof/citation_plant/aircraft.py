@@ -135,7 +135,7 @@ class Aircraft:
 
     def _check_envelope(self, s: list[float], c: FlightCondition) -> None:
         d = self.data
-        if not all(math.isfinite(x) for x in s):
+        if not math.isfinite(sum(s)):
             raise EnvelopeError("the state became non-finite")
         problems = []
         if c.altitude < 0.0:

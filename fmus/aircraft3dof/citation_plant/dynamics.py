@@ -17,7 +17,7 @@ implicit in alpha_dot; the lift term is linear in it, so it is solved in closed 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from . import aerodynamics, propulsion
 from .atmosphere import G0, density_and_sound_speed
@@ -28,9 +28,9 @@ N_STATES = len(STATE_NAMES)
 MAX_SUBSTEP = 0.01  # longest RK4 substep [s]
 
 
-@dataclass(frozen=True)
-class FlightCondition:
-    """What the state implies: the quantities a sensor or a pilot would read."""
+class FlightCondition(NamedTuple):
+    """What the state implies: the quantities a sensor or a pilot would read (a NamedTuple: it is
+    built once per step)."""
 
     altitude: float  # h = -z [m]
     true_airspeed: float  # V [m/s]
@@ -72,7 +72,7 @@ class Dynamics:
     def evaluate(self, s, elevator_command: float, throttle_command: float) -> tuple:
         """State derivative and flight condition at state `s` for commands within their limits."""
         derivative, terms = self._terms(s, elevator_command, throttle_command, True)
-        return derivative, FlightCondition(*terms)
+        return derivative, FlightCondition._make(terms)
 
     def step(self, s, dt: float, elevator_command: float, throttle_command: float) -> list:
         """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most 0.01 s.
