@@ -124,3 +124,12 @@ FMUS: dict[str, tuple[Variable, ...]] = {"Aircraft3DoF": AIRCRAFT3DOF}
 def variables(fmu: str, causality: str | None = None) -> tuple[Variable, ...]:
     """The contract's variables of one FMU, optionally of one causality."""
     return tuple(v for v in FMUS[fmu] if causality is None or v.causality == causality)
+
+
+def markdown_table(fmu: str) -> str:
+    """The FMU's variables as a Markdown table (the FMU READMEs carry it; a test keeps it current)."""
+    lines = ["| variable | causality | unit | default | description |", "|---|---|---|---|---|"]
+    for v in FMUS[fmu]:
+        default = "" if v.start is None else (f"{v.start:.6g}" if v.type == "Real" else str(v.start).lower())
+        lines.append(f"| `{v.name}` | {v.causality} | {v.unit or '-'} | {default} | {v.description} |")
+    return "\n".join(lines)
