@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+
 from tecs_cosim.contract import markdown_table
 
 ROOT = Path(__file__).resolve().parents[2]
