@@ -20,3 +20,24 @@ def fmu_dir(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def plant_fmu(fmu_dir) -> Path:
     return fmu_dir / "Aircraft3DoF.fmu"
+
+
+# pythonfmu 0.7.0 leaves the first FMU library it loads in the process (dlclose does not unload
+# it), and that library's static destructors run after Python has finalized at process exit,
+# which now and then corrupts the heap ("corrupted double-linked list", SIGABRT) after every test
+# has passed. Once pytest has written everything, end the process without running them.
+_exit_status = [0]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _exit_status[0] = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    import os
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(_exit_status[0])

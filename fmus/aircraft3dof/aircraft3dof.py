@@ -30,6 +30,7 @@ class Aircraft3DoF(Fmi2Slave):
         self._parameters = {v["name"]: v["start"] for v in VARIABLES if v["causality"] == "parameter"}
         self._inputs_set: set[str] = set()
         self._failure = ""  # why initialization failed; every step is then refused
+        self._initialized = False
         self._start_plant()
         for v in VARIABLES:
             self._register(v)
@@ -39,7 +40,7 @@ class Aircraft3DoF(Fmi2Slave):
         if causality == "input":
             getter, setter = (lambda: self._inputs[name]), (lambda value: self._set_input(name, value))
         elif causality == "parameter":
-            getter, setter = (lambda: self._parameters[name]), (lambda value: self._parameters.__setitem__(name, value))
+            getter, setter = (lambda: self._parameters[name]), (lambda value: self._set_parameter(name, value))
         elif causality == "calculatedParameter":
             getter, setter = (lambda: self._calculated[name]), None
         else:
@@ -55,6 +56,14 @@ class Aircraft3DoF(Fmi2Slave):
                 setter=setter,
             )
         )
+
+    def _set_parameter(self, name: str, value) -> None:
+        if self._initialized:
+            self.log(
+                f"{name} is a fixed parameter: the value {value} set after initialization is ignored", Fmi2Status.error
+            )
+            return
+        self._parameters[name] = value
 
     def _set_input(self, name: str, value: float) -> None:
         self._inputs[name] = value
@@ -92,6 +101,7 @@ class Aircraft3DoF(Fmi2Slave):
         except (PlantError, TrimError) as error:
             self._failure = f"initialization failed: {error}"
             self.log(self._failure, Fmi2Status.error)
+        self._initialized = True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self._failure:
@@ -116,9 +126,10 @@ class Aircraft3DoF(Fmi2Slave):
         }
 
     def _set_fmu_state(self, state: dict) -> None:
-        self._parameters = dict(state["parameters"])
         self._inputs_set = set(state["inputs_set"])
-        self._start_plant()
+        if state["parameters"] != self._parameters:
+            self._parameters = dict(state["parameters"])
+            self._start_plant()
         self._inputs = dict(state["inputs"])
         self._aircraft.set_state(state["plant"])
         self._outputs = self._aircraft.outputs()

@@ -225,3 +225,11 @@ def test_saved_state_continues_bit_for_bit(instance, serialize):
     for _ in range(100):
         plant.step()
     assert plant.get(*names) == uninterrupted
+
+
+def test_fixed_parameter_set_after_initialization_is_ignored_with_an_error(instance):
+    plant = instance()
+    plant.set(initial_altitude=3000.0)
+    assert any("[ERROR]" in line and "initial_altitude" in line for line in plant.log)
+    assert plant.get("initial_altitude") == [7000.0]
+    assert plant.step() == 0
