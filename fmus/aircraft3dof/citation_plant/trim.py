@@ -62,6 +62,7 @@ def trim(
     mass: float,
     flight_path_angle: float = 0.0,
     throttle: float | None = None,
+    within_limits: bool = True,
     tolerance: float = 1e-11,
     max_iterations: int = 50,
 ) -> TrimPoint:
@@ -82,6 +83,9 @@ def trim(
     throttle : float, optional
         Throttle setting [1]. When given, the flight path angle is solved for instead (steady
         climb or descent at that throttle).
+    within_limits : bool
+        Refuse a trim whose elevator or throttle lies beyond its travel (default). Design tools
+        that only need a linear model at a point beyond the thrust available pass False.
 
     Raises
     ------
@@ -136,9 +140,9 @@ def trim(
     alpha_stall, _ = max_lift(data, v / sound_speed)
     if alpha > alpha_stall:
         raise TrimError(f"no trim below the stall at V={v} m/s, h={altitude} m (alpha {math.degrees(alpha):.1f} deg)")
-    if not data.elevator_min <= elevator <= data.elevator_max:
+    if within_limits and not data.elevator_min <= elevator <= data.elevator_max:
         raise TrimError(f"trim elevator {math.degrees(elevator):.2f} deg is beyond its limits")
-    if not 0.0 <= throttle <= 1.0:
+    if within_limits and not 0.0 <= throttle <= 1.0:
         raise TrimError(f"trim throttle {throttle:.3f} is outside [0, 1] at h={altitude} m, V={v} m/s")
     s = state(x)
     _, condition = dynamics.evaluate(s, elevator, throttle)

@@ -1,0 +1,69 @@
+"""The plant and the autopilot flown together in-process, without FMI (fast; for design checks
+and the control-law tests). The co-simulation of the FMUs lives in the runner.
+
+Each step: the autopilot reads the plant's outputs at t, its commands are held over [t, t + dt].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from citation_plant import Aircraft
+from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+
+ROOT = Path(__file__).resolve().parents[2]
+SCHEDULE_PATH = ROOT / "fmus" / "tecs_controller" / "gains" / "schedule.json"
+_MEASURED = [f.name for f in fields(Measurement)]
+
+
+def measurement(outputs: dict[str, float]) -> Measurement:
+    """The autopilot's sensor view of the plant's outputs (the contract's connection names)."""
+    return Measurement(**{name: outputs[name] for name in _MEASURED})
+
+
+@dataclass
+class Trace:
+    """Time histories of a closed-loop flight: plant outputs and autopilot commands."""
+
+    time: np.ndarray
+    plant: dict[str, np.ndarray]
+    autopilot: dict[str, np.ndarray]
+    setpoint: dict[str, np.ndarray]
+
+
+def fly(
+    aircraft: Aircraft,
+    setpoints: Callable[[float], Setpoint],
+    duration: float,
+    dt: float = 0.02,
+    gains: TecsGains | None = None,
+    limits: Limits | None = None,
+    schedule: GainSchedule | None = None,
+) -> Trace:
+    """Fly `aircraft` under the autopilot for `duration` [s] following `setpoints(t)`."""
+    autopilot = Autopilot(schedule or GainSchedule.load(SCHEDULE_PATH), gains or TecsGains(), limits or Limits())
+    n = int(round(duration / dt))
+    plant_rows, ap_rows, sp_rows = [], [], []
+    for i in range(n + 1):
+        t = i * dt
+        outputs = aircraft.outputs()
+        sp = setpoints(t)
+        commands = autopilot.update(dt, sp, measurement(outputs))
+        plant_rows.append(list(outputs.values()))
+        ap_rows.append([float(x) for x in commands.__dict__.values()])
+        sp_rows.append([sp.altitude, sp.airspeed])
+        if i < n:
+            aircraft.step(dt, commands.elevator, commands.throttle)
+    plant = np.array(plant_rows)
+    ap = np.array(ap_rows)
+    sps = np.array(sp_rows)
+    return Trace(
+        time=np.arange(n + 1) * dt,
+        plant={name: plant[:, k] for k, name in enumerate(aircraft.outputs())},
+        autopilot={name: ap[:, k] for k, name in enumerate(commands.__dict__)},
+        setpoint={"altitude": sps[:, 0], "airspeed": sps[:, 1]},
+    )
