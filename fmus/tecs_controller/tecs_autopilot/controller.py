@@ -4,6 +4,8 @@ scheduled inner loops, composed. `Autopilot.update(dt, setpoint, measurement) ->
 
 from __future__ import annotations
 
+import math
+
 from .inner_loops import PitchLoop, ThrottleLoop
 from .priority import pitch_channel_signals, select_mode
 from .schedule import GainSchedule
@@ -71,7 +73,9 @@ class Autopilot:
 
         v_min, v_max = self.speed_limits(m)
         v_c = clamp(setpoint.airspeed, v_min, v_max)
-        gamma_c, accel_c = outer_loop(setpoint.altitude, v_c, m.altitude, m.true_airspeed, k, lim)
+        h_c = max(setpoint.altitude, lim.min_altitude)
+        gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
+        gamma_floor = -math.inf if m.true_airspeed < v_min else min(gamma_c, 0.0)
         inner = self.schedule.at(m.true_airspeed, m.altitude)
 
         mode = select_mode(
@@ -81,18 +85,19 @@ class Autopilot:
             gamma,
             accel,
             k.k_ecp,
-            m.true_airspeed >= v_max,
+            m.true_airspeed < v_min,
+            m.true_airspeed > v_max,
         )
         if mode != self.mode:
-            _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel)
-            _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel)
+            _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+            _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
             self.pitch_channel.transfer(old, new, k.k_ep)
             self.mode = mode
 
         thrust_c = weight * self.thrust_channel.update(
             dt, accel_c + gamma_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
         )
-        command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel)
+        command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
         scale = inner["pitch_gain"]
         u_lo, u_hi = (lim.min_pitch - self.pitch_base) / scale, (lim.max_pitch - self.pitch_base) / scale
         pitch_c = self.pitch_base + scale * self.pitch_channel.update(

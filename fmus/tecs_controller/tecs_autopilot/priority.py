@@ -1,14 +1,24 @@
 """Control priority at the thrust limits (paper section 4, Fig. 7; Lambregts' TECS).
 
-When the thrust integrator sits at its upper clamp and the commanded flight path angle exceeds
-the share K_ECP of the energy rate the aircraft achieves, Speed-on-Elevator Control Priority
-(SoECP): the elevator holds the speed and the path takes what energy is left. At the lower clamp
-(idle) with the path command below that share, Path-on-Elevator Control Priority (PoECP): the
-elevator holds the path and limits the altitude undershoot, unless the speed reaches its upper
-limit, where the elevator protects the speed again.
+While the thrust is free, TECS shares each error between path and speed (NORMAL). Once the
+thrust integrator sits at a clamp, the total energy rate is what the engines give,
+E_a = gamma + V_dot/g, and the elevator alone decides where it goes:
+
+- at full thrust, Speed-on-Elevator Control Priority (SoECP) when the commanded flight path
+  angle exceeds the share K_ECP of it (gamma_c > K_ECP E_a) or the speed is below its protected
+  minimum: the elevator holds the speed and the path takes what energy is left; otherwise the
+  commanded path is affordable and the elevator holds it (PoECP), the speed taking the rest;
+- at idle, Path-on-Elevator Control Priority (PoECP): the elevator holds the path and limits the
+  altitude undershoot, unless the speed leaves its protected range, where it protects the speed.
 
 Each mode chooses the pitch channel's feedback and command; the factor 2 keeps its loop gain
 (thrust fixed, a pitch change moves gamma and V_dot/g by equal and opposite amounts).
+
+Speed priority never trades more height than the path allows: the acceleration it commands is
+limited to the energy rate left once the flight path is at its floor (level flight, or the
+commanded descent if steeper). A speed beyond what full thrust sustains in level flight is thus
+given up instead of dived for. Below the protected minimum speed the floor is lifted: then the
+speed wins over height.
 """
 
 from __future__ import annotations
@@ -23,23 +33,24 @@ def select_mode(
     gamma: float,
     accel: float,
     k_ecp: float,
+    underspeed: bool,
     overspeed: bool,
 ) -> int:
     """The priority mode for this step. accel is V_dot/g [1]."""
-    available = k_ecp * (gamma + accel)
-    if thrust_at_max and gamma_c > available:
-        return SPEED_ON_ELEVATOR
-    if thrust_at_idle and overspeed:
-        return SPEED_ON_ELEVATOR
-    if thrust_at_idle and gamma_c < available:
-        return PATH_ON_ELEVATOR
+    if thrust_at_max:
+        return SPEED_ON_ELEVATOR if underspeed or gamma_c > k_ecp * (gamma + accel) else PATH_ON_ELEVATOR
+    if thrust_at_idle:
+        return SPEED_ON_ELEVATOR if underspeed or overspeed else PATH_ON_ELEVATOR
     return NORMAL
 
 
-def pitch_channel_signals(mode: int, gamma_c: float, accel_c: float, gamma: float, accel: float) -> tuple[float, float]:
-    """(command, feedback) of the pitch channel in a mode."""
+def pitch_channel_signals(
+    mode: int, gamma_c: float, accel_c: float, gamma: float, accel: float, gamma_floor: float
+) -> tuple[float, float]:
+    """(command, feedback) of the pitch channel in a mode; gamma_floor [rad] bounds the path
+    speed priority may give away (-inf: none)."""
     if mode == SPEED_ON_ELEVATOR:
-        return -2.0 * accel_c, -2.0 * accel
+        return -2.0 * min(accel_c, gamma + accel - gamma_floor), -2.0 * accel
     if mode == PATH_ON_ELEVATOR:
         return 2.0 * gamma_c, 2.0 * gamma
     return gamma_c - accel_c, gamma - accel

@@ -66,6 +66,7 @@ class TecsGains:
 class Limits:
     """What the commands are limited to."""
 
+    min_altitude: float = 30.0  # floor of the altitude setpoint [m]
     max_flight_path_angle: float = 0.15  # |gamma_c| [rad]
     max_acceleration: float = 1.0  # |dV/dt command| [m/s2]
     min_pitch: float = math.radians(-15.0)  # pitch command [rad]
