@@ -31,13 +31,22 @@ class FmuSource:
     model: str  # model identifier, e.g. "Aircraft3DoF"
     folder: str  # under fmus/
     script: str  # wrapper script in that folder
-    packages: tuple[str, ...]  # bundled packages in that folder
+    packages: tuple[str, ...]  # bundled packages and data folders in that folder
     interface_module: str  # generated from the contract; unique across FMUs
     stop_time: float = 120.0
     step_size: float = 0.02
 
 
-SOURCES = (FmuSource("Aircraft3DoF", "aircraft3dof", "aircraft3dof.py", ("citation_plant",), "aircraft3dof_interface"),)
+SOURCES = (
+    FmuSource("Aircraft3DoF", "aircraft3dof", "aircraft3dof.py", ("citation_plant",), "aircraft3dof_interface"),
+    FmuSource(
+        "TecsController",
+        "tecs_controller",
+        "tecs_controller.py",
+        ("tecs_autopilot", "gains"),
+        "tecs_controller_interface",
+    ),
+)
 
 
 def interface_module_text(model: str) -> str:

@@ -8,10 +8,11 @@ Units are SI, angles in radians.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
 from citation_plant.data import CITATION_II
+from tecs_autopilot.signals import Limits, Measurement, TecsGains
 
 # FMI unit name -> (declared type name, SI base-unit exponents)
 UNITS: dict[str, tuple[str, dict[str, int]]] = {
@@ -26,6 +27,8 @@ UNITS: dict[str, tuple[str, dict[str, int]]] = {
     "kg/s": ("MassFlowRate", {"kg": 1, "s": -1}),
     "kg.m2": ("MomentOfInertia", {"kg": 1, "m": 2}),
     "N": ("Force", {"kg": 1, "m": 1, "s": -2}),
+    "1/s": ("Frequency", {"s": -1}),
+    "rad/s2": ("AngularAcceleration", {"rad": 1, "s": -2}),
 }
 
 
@@ -118,7 +121,63 @@ AIRCRAFT3DOF: tuple[Variable, ...] = (
     Variable("ground_distance", "output", "m", "Horizontal distance flown x_E"),
 )
 
-FMUS: dict[str, tuple[Variable, ...]] = {"Aircraft3DoF": AIRCRAFT3DOF}
+_GAINS, _LIMITS = TecsGains(), Limits()
+
+
+def _gain(field: str, unit: str, description: str) -> Variable:
+    return Variable(field, "parameter", unit, description, start=getattr(_GAINS, field))
+
+
+def _limit(field: str, unit: str, description: str) -> Variable:
+    return Variable(field, "parameter", unit, description, start=getattr(_LIMITS, field))
+
+
+def _measured(name: str) -> Variable:
+    """A controller input fed by the plant output of the same name, with its unit."""
+    plant = next(v for v in AIRCRAFT3DOF if v.name == name and v.causality == "output")
+    return Variable(
+        name, "input", plant.unit, f"Measured: {plant.description[0].lower()}{plant.description[1:]}", start=0.0
+    )
+
+
+TECS_CONTROLLER: tuple[Variable, ...] = (
+    Variable("altitude_setpoint", "input", "m", "Altitude setpoint", start=DEFAULT_ALTITUDE),
+    Variable("airspeed_setpoint", "input", "m/s", "True airspeed setpoint", start=DEFAULT_AIRSPEED),
+    *(_measured(f.name) for f in fields(Measurement)),
+    _gain("k_tp", "1", "TECS thrust channel, proportional gain on the energy rate E_dot = V_dot/g + gamma"),
+    _gain("k_ti", "1/s", "TECS thrust channel, integral gain on the energy rate error"),
+    _gain("k_ep", "rad", "TECS pitch channel, proportional gain on gamma - V_dot/g (= -L_dot)"),
+    _gain("k_ei", "rad/s", "TECS pitch channel, integral gain on the distribution rate error"),
+    _gain("k_h", "1/s", "Altitude error to vertical speed command"),
+    _gain("k_v", "1/s", "Airspeed error to acceleration command"),
+    _gain("k_ecp", "1", "Share K_ECP of the available energy rate the path may take at full thrust"),
+    _limit("min_altitude", "m", "Floor of the altitude setpoint"),
+    _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command"),
+    _limit("max_acceleration", "m/s2", "Limit of the acceleration command"),
+    _limit("min_pitch", "rad", "Lower limit of the pitch command"),
+    _limit("max_pitch", "rad", "Upper limit of the pitch command"),
+    _limit("elevator_min", "rad", "Lower limit of the elevator command (trailing edge up)"),
+    _limit("elevator_max", "rad", "Upper limit of the elevator command (trailing edge down)"),
+    _limit("stall_margin", "1", "Protected minimum airspeed as a multiple of the 1-g stall speed"),
+    _limit("max_operating_mach", "1", "Maximum operating Mach number M_MO"),
+    _limit("mach_margin", "1", "Protected maximum airspeed: Mach M_MO minus this margin"),
+    Variable("hold_elevator_command", "parameter", "rad", "Elevator command before a valid measurement", start=0.0),
+    Variable("hold_throttle_command", "parameter", "1", "Throttle command before a valid measurement", start=0.0),
+    Variable("elevator_command", "output", "rad", "Elevator command"),
+    Variable("throttle_command", "output", "1", "Throttle command"),
+    Variable("flight_path_angle_command", "output", "rad", "Flight path angle command gamma_c"),
+    Variable("acceleration_command", "output", "1", "Normalized acceleration command (V_dot/g)_c"),
+    Variable("pitch_command", "output", "rad", "Pitch command theta_c to the pitch controller"),
+    Variable("thrust_command", "output", "N", "Thrust command T_c to the throttle controller"),
+    Variable("airspeed_command", "output", "m/s", "Airspeed command after envelope protection"),
+    Variable("energy_rate_error", "output", "1", "Specific energy rate error E_dot - E_dot_c"),
+    Variable("distribution_rate_error", "output", "1", "Energy distribution rate error L_dot - L_dot_c"),
+    Variable("control_priority", "output", "", "Control priority: 0 normal, 1 SoECP, 2 PoECP", type="Integer"),
+    Variable("thrust_limited", "output", "", "The thrust integrator is at full thrust or idle", type="Boolean"),
+    Variable("holding", "output", "", "No valid measurement: the commands are held", type="Boolean"),
+)
+
+FMUS: dict[str, tuple[Variable, ...]] = {"Aircraft3DoF": AIRCRAFT3DOF, "TecsController": TECS_CONTROLLER}
 
 
 def variables(fmu: str, causality: str | None = None) -> tuple[Variable, ...]:

@@ -47,6 +47,17 @@ class Autopilot:
         v_max = (lim.max_operating_mach - lim.mach_margin) * m.true_airspeed / m.mach
         return v_min, max(v_min, v_max)
 
+    def engage(self, m: Measurement) -> bool:
+        """Engage on a measurement without stepping (at initialization): the commands become the
+        measured elevator and throttle. False if the measurement is not valid."""
+        if m.problem():
+            return False
+        self._engage(m)
+        values = dict(self.last.__dict__)
+        values.update(elevator=m.elevator, throttle=m.throttle, pitch=m.pitch_angle, thrust=m.thrust, holding=False)
+        self.last = Commands(**values)
+        return True
+
     def _engage(self, m: Measurement) -> None:
         weight = m.mass * G0
         accel = m.airspeed_rate / G0
@@ -59,9 +70,16 @@ class Autopilot:
         self.engaged = True
 
     def update(self, dt: float, setpoint: Setpoint, m: Measurement) -> Commands:
-        """One control step of `dt` [s]. Raises ValueError for a step size that is not positive."""
-        if not dt > 0.0:
-            raise ValueError(f"step size = {dt} s: it must be positive")
+        """One control step of `dt` [s].
+
+        Raises ValueError (and changes nothing) for a step size that is not finite and positive or a
+        setpoint that is not finite. A measurement that cannot be flown on holds the commands.
+        """
+        if not (dt > 0.0 and math.isfinite(dt)):
+            raise ValueError(f"communication step size = {dt} s: it must be finite and positive")
+        for name, value in (("altitude_setpoint", setpoint.altitude), ("airspeed_setpoint", setpoint.airspeed)):
+            if not math.isfinite(value):
+                raise ValueError(f"{name} = {value} is not finite")
         if m.problem():
             self.last = _held(self.last)
             return self.last

@@ -1,0 +1,79 @@
+"""FMI 2.0 co-simulation wrapper of the TECS autopilot. Thin: the control law is in
+tecs_autopilot, the FMI plumbing and the variables in the generated `tecs_controller_interface`.
+
+The gain schedule is read once, at instantiation, from the FMU's resources. The autopilot engages
+on its first valid measurement (at initialization if the master sets its inputs then) and holds
+its commands until it has one.
+"""
+
+from dataclasses import fields
+from pathlib import Path
+
+from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_controller_interface import VARIABLES, InterfaceSlave
+
+_GAIN_FIELDS = [f.name for f in fields(TecsGains)]
+_LIMIT_FIELDS = [f.name for f in fields(Limits)]
+_MEASURED = [f.name for f in fields(Measurement)]
+_COMMANDS = {  # output name: Commands field
+    "elevator_command": "elevator",
+    "throttle_command": "throttle",
+    "flight_path_angle_command": "flight_path_angle",
+    "acceleration_command": "acceleration",
+    "pitch_command": "pitch",
+    "thrust_command": "thrust",
+    "airspeed_command": "airspeed",
+    "energy_rate_error": "energy_rate_error",
+    "distribution_rate_error": "distribution_rate_error",
+    "control_priority": "priority",
+    "thrust_limited": "thrust_limited",
+    "holding": "holding",
+}
+
+
+class TecsController(InterfaceSlave):
+    """Total Energy Control System autopilot with gain-scheduled inner loops."""
+
+    author = "TECS co-simulation project"
+    description = "TECS autopilot (pilot behavioural model) with gain-scheduled throttle and pitch loops"
+    version = "0.1.0"
+    license = "MIT"
+    variables = VARIABLES
+    expected_errors = (ValueError,)
+
+    def start(self) -> None:
+        if not hasattr(self, "schedule"):
+            self.schedule = GainSchedule.load(Path(self.resources) / "gains" / "schedule.json")
+        p = self.values
+        self.autopilot = Autopilot(
+            self.schedule,
+            TecsGains(**{k: float(p[k]) for k in _GAIN_FIELDS}),
+            Limits(**{k: float(p[k]) for k in _LIMIT_FIELDS}),
+            hold=(float(p["hold_elevator_command"]), float(p["hold_throttle_command"])),
+        )
+        self.autopilot.engage(self._measurement())
+        self._publish()
+
+    def _measurement(self) -> Measurement:
+        return Measurement(**{name: float(self.values[name]) for name in _MEASURED})
+
+    def _publish(self) -> None:
+        last = self.autopilot.last
+        self.outputs = {name: getattr(last, field) for name, field in _COMMANDS.items()}
+
+    def advance(self, current_time: float, step_size: float) -> list:
+        p = self.values
+        measurement = self._measurement()
+        problem = measurement.problem()
+        self.autopilot.update(
+            step_size, Setpoint(float(p["altitude_setpoint"]), float(p["airspeed_setpoint"])), measurement
+        )
+        self._publish()
+        return [f"commands held: {problem}"] if problem and self.autopilot.engaged else []
+
+    def model_state(self) -> dict:
+        return self.autopilot.get_state()
+
+    def restore_model_state(self, state: dict) -> None:
+        self.autopilot.set_state(state)
+        self._publish()
