@@ -1,0 +1,110 @@
+"""Control priority at the thrust limits and envelope protection, flown in-process."""
+
+import math
+
+import numpy as np
+import pytest
+
+from citation_plant import Aircraft
+from citation_plant.atmosphere import G0
+from tecs_autopilot import NORMAL, PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR, Limits, Setpoint
+from tecs_cosim.closed_loop import fly
+
+H0 = 7000.0
+V0 = 168.6
+
+
+def _fly(altitude_sp, airspeed_sp, duration=400.0, altitude=H0, airspeed=V0):
+    return fly(
+        Aircraft(altitude=altitude, true_airspeed=airspeed), lambda t: Setpoint(altitude_sp, airspeed_sp), duration
+    )
+
+
+def _bounded_integrators(trace):
+    """The thrust command never winds beyond the thrust available, nor below idle."""
+    ratio = trace.autopilot["thrust"] / trace.plant["max_thrust"]
+    assert ratio.max() <= 1.0 + 1e-9 and ratio.min() >= -1e-9
+
+
+def test_climb_beyond_the_thrust_available_engages_soecp_and_holds_airspeed():
+    trace = _fly(H0 + 2000.0, V0)
+    modes = trace.autopilot["priority"]
+    soecp = modes == SPEED_ON_ELEVATOR
+    assert soecp.mean() > 0.9
+    v = trace.plant["true_airspeed"]
+    print(
+        f"\nclimb +2000 m at full thrust: airspeed {v.min():.2f}..{v.max():.2f} m/s, "
+        f"{int(np.sum(np.diff(modes) != 0))} mode switches, climbed {trace.plant['altitude'][-1] - H0:.0f} m"
+    )
+    assert np.abs(v[soecp] - V0).max() < 0.5
+    assert trace.plant["altitude"][-1] > H0 + 1000.0  # the climb goes on with the energy left
+    _bounded_integrators(trace)
+
+
+def test_steep_climb_while_accelerating_protects_airspeed_then_captures_altitude():
+    trace = _fly(H0 + 300.0, V0 + 10.0, duration=500.0)
+    modes = trace.autopilot["priority"]
+    assert SPEED_ON_ELEVATOR in modes
+    assert modes[-1] == NORMAL  # thrust leaves its limit once the targets come near
+    assert trace.plant["altitude"][-1] == pytest.approx(H0 + 300.0, abs=2.0)
+    assert trace.plant["true_airspeed"][-1] == pytest.approx(V0 + 10.0, abs=0.3)
+    assert trace.plant["altitude"].max() < H0 + 300.0 + 15.0  # no overshoot from wind-up
+    _bounded_integrators(trace)
+
+
+def test_steep_descent_while_decelerating_engages_poecp_and_bounds_the_undershoot():
+    trace = _fly(H0 - 2000.0, V0 - 15.0)
+    modes = trace.autopilot["priority"]
+    assert PATH_ON_ELEVATOR in modes
+    poecp = modes == PATH_ON_ELEVATOR
+    throttle = trace.plant["throttle"]
+    assert throttle[poecp].min() < 0.05  # at idle
+    undershoot = (H0 - 2000.0) - trace.plant["altitude"].min()
+    print(f"\ndescent -2000 m at idle: altitude undershoot {undershoot:.1f} m")
+    assert undershoot < 30.0
+    assert trace.plant["altitude"][-1] == pytest.approx(H0 - 2000.0, abs=2.0)
+    _bounded_integrators(trace)
+
+
+def test_unattainable_airspeed_is_given_up_not_dived_for():
+    trace = _fly(H0, 400.0)
+    assert trace.plant["altitude"].min() > H0 - 15.0
+    assert trace.plant["mach"].max() <= 0.72
+
+
+def test_setpoint_below_stall_is_limited_and_never_flown():
+    trace = _fly(H0, 40.0, duration=300.0)
+    limits = Limits()
+    commanded = trace.autopilot["airspeed"]
+    v = trace.plant["true_airspeed"]
+    print(
+        f"\nairspeed setpoint 40 m/s at 7000 m: commanded >= {commanded.min():.1f} m/s, flown >= {v.min():.1f} m/s, "
+        f"alpha <= {math.degrees(trace.plant['angle_of_attack'].max()):.1f} deg"
+    )
+    assert commanded.min() > 90.0  # 1.3 x the 1-g stall speed of about 73 m/s TAS here
+    assert v.min() > commanded.min() - 2.0
+    assert trace.plant["angle_of_attack"].max() < math.radians(12.0)
+    assert limits.stall_margin > 1.0
+
+
+def test_setpoint_above_mmo_is_limited_and_mmo_never_exceeded():
+    trace = _fly(H0 - 3000.0, 300.0, duration=400.0)
+    print(f"\nairspeed setpoint 300 m/s, descending: Mach <= {trace.plant['mach'].max():.4f}")
+    assert trace.plant["mach"].max() <= 0.72
+
+
+def test_altitude_setpoint_below_the_floor_is_limited():
+    trace = _fly(-500.0, V0, duration=700.0, altitude=1500.0, airspeed=130.0)
+    assert trace.plant["altitude"].min() > 0.0
+    assert trace.plant["altitude"][-1] == pytest.approx(Limits().min_altitude, abs=2.0)
+
+
+def test_mode_switches_do_not_chatter_and_leave_smoothly():
+    trace = _fly(H0 + 300.0, V0 + 10.0, duration=500.0)
+    switches = int(np.sum(np.diff(trace.autopilot["priority"]) != 0))
+    assert switches <= 6
+    # no jump in the commands at a switch: elevator moves less than its servo can in one step
+    elevator = trace.autopilot["elevator"]
+    assert np.abs(np.diff(elevator)).max() < math.radians(20.0) * 0.02
+    accel = trace.plant["airspeed_rate"] / G0
+    assert np.abs(accel).max() < 0.15
