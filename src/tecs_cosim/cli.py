@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+from .closed_loop import SCHEDULE_PATH
 from .plots import plot_plant_run
 from .single_fmu import simulate
 
@@ -63,6 +64,40 @@ def fly_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def design_gains(args: argparse.Namespace) -> int:
+    """Trim, linearize and tune the inner loops over the envelope grid; write the schedule."""
+    import time
+    import warnings
+
+    import numpy as np
+
+    from .gain_design import AIRSPEEDS, ALTITUDES, design_schedule, write_schedule
+
+    total = len(ALTITUDES) * len(AIRSPEEDS)
+    done = [0]
+    started = time.perf_counter()
+
+    def progress():
+        done[0] += 1
+        if done[0] % 20 == 0 or done[0] == total:
+            print(f"\r  {done[0]}/{total} operating points", end="", flush=True)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # python-control's conversions warn about ill-conditioned forms
+        table = design_schedule(progress=progress)
+    write_schedule(table, args.out)
+    print(f"\nwrote {args.out} in {time.perf_counter() - started:.0f} s")
+    trimmed = [(i, j) for i, row in enumerate(table["status"]) for j, status in enumerate(row) if status == "trimmed"]
+    achieved = table["achieved"]
+    for name in ("throttle_phase_margin", "pitch_phase_margin", "pitch_gain_margin"):
+        values = [achieved[name][i][j] for i, j in trimmed if achieved[name][i][j] is not None]
+        print(f"  {name}: worst {min(values):.1f} over {len(trimmed)} points inside the envelope")
+    for name in ("throttle_bandwidth", "pitch_bandwidth"):
+        values = np.array([achieved[name][i][j] for i, j in trimmed])
+        print(f"  {name}: {values.min():.2f} .. {values.max():.2f} rad/s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -84,6 +119,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="set a parameter before initialization, e.g. --set initial_altitude=3000 (repeatable)",
     )
     fly.set_defaults(func=fly_trim)
+
+    design = commands.add_parser(
+        "design-gains",
+        help="design the TECS inner-loop gain schedule over the envelope (python-control)",
+        description="Trim and linearize the plant at every grid point, tune the throttle and pitch "
+        "loops, write the schedule that the TecsController FMU bundles, with the margins achieved.",
+    )
+    design.add_argument("--out", type=Path, default=SCHEDULE_PATH, help=f"output file (default: {SCHEDULE_PATH})")
+    design.set_defaults(func=design_gains)
     return parser
 
 

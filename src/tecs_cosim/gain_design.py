@@ -43,7 +43,7 @@ AIRSPEEDS = tuple(float(v) for v in range(50, 251, 10))  # true airspeed [m/s]
 STALL_MASSES = (4073.0, 5126.0, 6000.0, 6713.0)  # BEW, MZFW, mid, MTOW [kg]
 STALL_ALTITUDES = tuple(float(h) for h in range(0, 20001, 1000))  # [m]
 
-TARGET_BANDWIDTH = 2.0  # closed-loop -3 dB bandwidth of both inner loops [rad/s]
+TARGET_CROSSOVER = 2.0  # open-loop crossover of both inner loops [rad/s]
 SHORT_PERIOD_DAMPING = 0.7  # with the pitch-rate damper [1]
 PITCH_PI_ZERO_RATIO = 4.0  # pitch PI zero = crossover / this
 MIN_PHASE_MARGIN = 45.0  # [deg]
@@ -132,32 +132,39 @@ def _pitch_loop(plant_theta, omega: float):
     return kp * pi_shape * plant_theta, kp
 
 
-def _bandwidth(loop) -> float:
-    return float(control.bandwidth(control.feedback(loop, 1)))
+_OMEGA = np.logspace(-2, 2, 3000)
+
+
+def _bandwidth(loop, above: float = 0.5) -> float:
+    """Closed-loop bandwidth [rad/s]: the first frequency above `above` at which |T| = |L / (1 + L)|
+    falls below 1/sqrt(2). Starting above the phugoid keeps its dip (near 0.1 rad/s in the pitch
+    loop) from being taken for the bandwidth."""
+    omega = _OMEGA[np.greater_equal(_OMEGA, above)]
+    response = np.asarray(loop(1j * omega)).ravel()
+    below = np.nonzero(np.abs(response / (1.0 + response)) < 1.0 / math.sqrt(2.0))[0]
+    return float(omega[below[0]]) if len(below) else float(omega[-1])
 
 
 def design_point(system: control.StateSpace) -> PointDesign:
     """Tune both inner loops on one linear model (see the module docstring)."""
     s = control.tf("s")
-    # Throttle loop: T / throttle_command, PI zero at the engine pole; a first-order loop, so its
-    # crossover is its closed-loop bandwidth.
+    # Throttle loop: T / throttle_command, PI zero at the engine pole (a first-order loop).
     engine_pole = -system.A[LINEAR_STATES.index("power"), LINEAR_STATES.index("power")]
     plant_t = system[_I["thrust"], 1]
     pi_shape_t = (s + engine_pole) / s
-    kp_t = _crossover_gain(pi_shape_t * plant_t, TARGET_BANDWIDTH)
+    kp_t = _crossover_gain(pi_shape_t * plant_t, TARGET_CROSSOVER)
     loop_t = kp_t * pi_shape_t * plant_t
     pm_t, gm_t = _margins(loop_t)
 
-    # Pitch loop: damper, then PI on theta; elevator = -(PI)(theta_c - theta) + k_q q. The
-    # crossover is set (bisection) for the target closed-loop bandwidth, then lowered until the
-    # margins hold.
+    # Pitch loop: damper, then PI on theta; elevator = -(PI)(theta_c - theta) + k_q q. The same
+    # crossover as the throttle loop (matched dynamics), lowered until the margins hold. Matching
+    # the closed-loop -3 dB bandwidths instead is ill-conditioned here: with phase margins near
+    # 90 deg, |T| stays close to 1/sqrt(2) over a wide band.
+    bandwidth_t = _bandwidth(loop_t)
     k_q = _damper_gain(system)
     damped = control.feedback(system[:, 0], k_q * np.eye(1, len(OUTPUTS), _I["pitch_rate"]), sign=+1)
     plant_theta = -damped[_I["pitch_angle"], 0]
-    lo, hi = 0.1 * TARGET_BANDWIDTH, 2.0 * TARGET_BANDWIDTH
-    for _ in range(40):
-        omega = math.sqrt(lo * hi)
-        lo, hi = (omega, hi) if _bandwidth(_pitch_loop(plant_theta, omega)[0]) < TARGET_BANDWIDTH else (lo, omega)
+    omega = TARGET_CROSSOVER
     for _ in range(40):
         loop_theta, kp = _pitch_loop(plant_theta, omega)
         pm, gm = _margins(loop_theta)
@@ -178,7 +185,7 @@ def design_point(system: control.StateSpace) -> PointDesign:
         **gains,
         throttle_phase_margin=pm_t,
         throttle_gain_margin=gm_t,
-        throttle_bandwidth=_bandwidth(loop_t),
+        throttle_bandwidth=bandwidth_t,
         pitch_phase_margin=pm,
         pitch_gain_margin=gm,
         pitch_bandwidth=_bandwidth(loop_theta),
@@ -240,6 +247,8 @@ def design_schedule(data: AircraftData = CITATION_II, progress=None) -> dict:
         row: list[PointDesign | None] = []
         row_status = []
         for airspeed in AIRSPEEDS:
+            if progress:
+                progress()
             try:
                 point = _trim_for_design(data, altitude, airspeed)
             except TrimError:
@@ -248,8 +257,6 @@ def design_schedule(data: AircraftData = CITATION_II, progress=None) -> dict:
                 continue
             row.append(design_point(linearize(data, point)))
             row_status.append("trimmed" if point.throttle <= 1.0 else "beyond the thrust available (throttle > 1)")
-            if progress:
-                progress()
         first = next(p for p in row if p is not None)
         row = [p if p is not None else first for p in row]
         for n in names:
@@ -262,7 +269,7 @@ def design_schedule(data: AircraftData = CITATION_II, progress=None) -> dict:
         "description": "TECS inner-loop gain schedule for the Citation II plant; written by tecs-cosim design-gains",
         "reference_mass": REFERENCE_MASS,
         "targets": {
-            "bandwidth_rad_s": TARGET_BANDWIDTH,
+            "crossover_rad_s": TARGET_CROSSOVER,
             "short_period_damping": SHORT_PERIOD_DAMPING,
             "min_phase_margin_deg": MIN_PHASE_MARGIN,
             "min_gain_margin_db": MIN_GAIN_MARGIN,
