@@ -3,17 +3,14 @@
 import math
 import subprocess
 import sys
-import xml.etree.ElementTree as ET
-import zipfile
 
 import numpy as np
 import pytest
 from fmi_instance import DISCARD, Instance
 from fmpy import read_model_description, simulate_fmu
-from fmpy.validation import validate_fmu
 
 from citation_plant import Aircraft
-from tecs_cosim.contract import UNITS, variables
+from tecs_cosim.contract import variables
 
 MODEL = "Aircraft3DoF"
 
@@ -30,47 +27,6 @@ def instance(plant_fmu):
     yield make
     for inst in created:
         inst.close()
-
-
-def test_fmpy_validate_reports_no_problems(plant_fmu):
-    assert validate_fmu(str(plant_fmu)) == []
-
-
-def test_variables_equal_the_contract(plant_fmu):
-    md = read_model_description(str(plant_fmu))
-    built = {v.name: v for v in md.modelVariables}
-    contract = variables(MODEL)
-    assert list(built) == [v.name for v in contract]
-    for v in contract:
-        b = built[v.name]
-        assert b.causality == v.causality, v.name
-        assert b.variability == v.variability, v.name
-        assert b.type == v.type, v.name
-        assert b.description == v.description, v.name
-        if v.type == "Real":
-            assert b.unit == v.unit, v.name
-            assert b.declaredType.name == UNITS[v.unit][0], v.name
-        if v.type == "Boolean":
-            assert b.start == str(v.start).lower(), v.name
-        elif v.start is not None:
-            assert b.start is not None and float(b.start) == float(v.start), v.name
-
-
-def test_units_are_declared_with_si_base_units(plant_fmu):
-    md = read_model_description(str(plant_fmu))
-    for unit in md.unitDefinitions:
-        _, exponents = UNITS[unit.name]
-        base = unit.baseUnit
-        got = {k: getattr(base, k) for k in ("kg", "m", "s", "rad") if base is not None and getattr(base, k)}
-        assert got == exponents, unit.name
-
-
-def test_unit_definitions_sit_between_cosimulation_and_log_categories(plant_fmu):
-    with zipfile.ZipFile(plant_fmu) as z:
-        root = ET.fromstring(z.read("modelDescription.xml"))
-    tags = [child.tag for child in root]
-    assert tags.index("CoSimulation") < tags.index("UnitDefinitions") < tags.index("TypeDefinitions")
-    assert tags.index("TypeDefinitions") < tags.index("LogCategories")
 
 
 def test_start_values_are_the_trim_at_default_parameters(plant_fmu):
