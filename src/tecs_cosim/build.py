@@ -46,6 +46,13 @@ SOURCES = (
         ("tecs_autopilot", "gains"),
         "tecs_controller_interface",
     ),
+    FmuSource(
+        "SetpointSchedule",
+        "setpoint_schedule",
+        "setpoint_schedule.py",
+        ("setpoint_program", "tables"),
+        "setpoint_schedule_interface",
+    ),
 )
 
 

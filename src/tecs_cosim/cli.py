@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+from .climb_design import CLIMB_TABLE_PATH
 from .closed_loop import SCHEDULE_PATH
 from .plots import plot_plant_run
 from .single_fmu import simulate
@@ -98,6 +99,16 @@ def design_gains(args: argparse.Namespace) -> int:
     return 0
 
 
+def design_climb(args: argparse.Namespace) -> int:
+    """Compute the best-rate-of-climb table of the SetpointSchedule's climb mode."""
+    from .climb_design import design_climb_table, write_table
+
+    table = design_climb_table()
+    write_table(table, args.out)
+    print(f"wrote {args.out}: {len(table['altitudes'])} altitudes x {len(table['masses'])} masses")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -128,6 +139,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     design.add_argument("--out", type=Path, default=SCHEDULE_PATH, help=f"output file (default: {SCHEDULE_PATH})")
     design.set_defaults(func=design_gains)
+
+    climb = commands.add_parser(
+        "design-climb",
+        help="compute the best-rate-of-climb speed table of the SetpointSchedule FMU",
+        description="Best-rate-of-climb speed per altitude and mass from full-throttle steady-climb trims.",
+    )
+    climb.add_argument("--out", type=Path, default=CLIMB_TABLE_PATH, help=f"output file (default: {CLIMB_TABLE_PATH})")
+    climb.set_defaults(func=design_climb)
     return parser
 
 

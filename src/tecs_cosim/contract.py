@@ -28,6 +28,7 @@ UNITS: dict[str, tuple[str, dict[str, int]]] = {
     "kg.m2": ("MomentOfInertia", {"kg": 1, "m": 2}),
     "N": ("Force", {"kg": 1, "m": 1, "s": -2}),
     "1/s": ("Frequency", {"s": -1}),
+    "s": ("Time", {"s": 1}),
     "rad/s2": ("AngularAcceleration", {"rad": 1, "s": -2}),
 }
 
@@ -177,7 +178,41 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
     Variable("holding", "output", "", "No valid measurement: the commands are held", type="Boolean"),
 )
 
-FMUS: dict[str, tuple[Variable, ...]] = {"Aircraft3DoF": AIRCRAFT3DOF, "TecsController": TECS_CONTROLLER}
+SETPOINT_SEGMENTS = 6  # steps or ramps per setpoint channel
+
+
+def _segments(channel: str, unit: str) -> list[Variable]:
+    out = []
+    for k in range(1, SETPOINT_SEGMENTS + 1):
+        out += [
+            Variable(
+                f"{channel}_time_{k}", "parameter", "s", f"Start of {channel} segment {k} (< 0: unused)", start=-1.0
+            ),
+            Variable(f"{channel}_value_{k}", "parameter", unit, f"Target of {channel} segment {k}", start=0.0),
+            Variable(f"{channel}_ramp_{k}", "parameter", "s", "Duration of the ramp to it (0: a step)", start=0.0),
+        ]
+    return out
+
+
+SETPOINT_SCHEDULE: tuple[Variable, ...] = (
+    Variable("altitude", "input", "m", "Measured altitude (climb mode)", start=0.0),
+    Variable("mass", "input", "kg", "Measured gross mass (climb mode)", start=0.0),
+    Variable("altitude_initial", "parameter", "m", "Altitude setpoint at t = 0", start=DEFAULT_ALTITUDE),
+    Variable("airspeed_initial", "parameter", "m/s", "Airspeed setpoint at t = 0", start=DEFAULT_AIRSPEED),
+    Variable(
+        "climb_mode", "parameter", "", "Airspeed setpoint = best-rate-of-climb speed", type="Boolean", start=False
+    ),
+    *_segments("altitude", "m"),
+    *_segments("airspeed", "m/s"),
+    Variable("altitude_setpoint", "output", "m", "Altitude setpoint"),
+    Variable("airspeed_setpoint", "output", "m/s", "True airspeed setpoint"),
+)
+
+FMUS: dict[str, tuple[Variable, ...]] = {
+    "Aircraft3DoF": AIRCRAFT3DOF,
+    "TecsController": TECS_CONTROLLER,
+    "SetpointSchedule": SETPOINT_SCHEDULE,
+}
 
 
 def variables(fmu: str, causality: str | None = None) -> tuple[Variable, ...]:

@@ -30,6 +30,7 @@ class InterfaceSlave(Fmi2Slave):
         self.outputs: dict = {}  # outputs and calculated parameters, kept current by the wrapper
         self.inputs_set: set = set()
         self.initialized = False
+        self.stale = False  # a parameter changed since the model was built
         self.failure = ""  # why the model could not start; every step is then refused
         self.start()
         for v in self.variables:
@@ -47,6 +48,8 @@ class InterfaceSlave(Fmi2Slave):
         else:
 
             def getter():
+                if self.stale:
+                    self._restart()
                 return self.outputs[name]
 
             setter = None
@@ -72,13 +75,22 @@ class InterfaceSlave(Fmi2Slave):
         self.values[name] = value
         if v["causality"] == "input":
             self.inputs_set.add(name)
+        else:
+            self.stale = True
 
-    def exit_initialization_mode(self):
+    def _restart(self) -> None:
+        """Rebuild the model from the current values (outputs then match the parameters, also
+        when a master reads them during initialization mode)."""
+        self.stale = False
         try:
             self.start()
             self.failure = ""
         except self.expected_errors as error:
             self.failure = f"initialization failed: {error}"
+
+    def exit_initialization_mode(self):
+        self._restart()
+        if self.failure:
             self.log(self.failure, Fmi2Status.error)
         self.initialized = True
 

@@ -1,0 +1,61 @@
+"""FMI 2.0 co-simulation wrapper of the setpoint source. Thin: the programs are in
+setpoint_program, the FMI plumbing and the variables in the generated `setpoint_schedule_interface`.
+
+Outputs: the altitude and airspeed setpoints at the end of each step. In climb mode the airspeed
+setpoint is the best-rate-of-climb speed at the measured altitude and mass.
+"""
+
+from pathlib import Path
+
+from setpoint_program import ClimbSpeeds, Program, Segment
+from setpoint_schedule_interface import VARIABLES, InterfaceSlave
+
+SEGMENTS = sum(1 for v in VARIABLES if v["name"].startswith("altitude_time_"))
+
+
+class SetpointSchedule(InterfaceSlave):
+    """Altitude and airspeed setpoint programs with a best-rate-of-climb mode."""
+
+    author = "TECS co-simulation project"
+    description = "Altitude and airspeed setpoints: timed steps and ramps, or best-rate-of-climb speed"
+    version = "0.1.0"
+    license = "MIT"
+    variables = VARIABLES
+    expected_errors = (ValueError,)
+
+    def start(self) -> None:
+        if not hasattr(self, "climb_speeds"):
+            self.climb_speeds = ClimbSpeeds.load(Path(self.resources) / "tables" / "best_climb.json")
+        self.programs = {channel: self._program(channel) for channel in ("altitude", "airspeed")}
+        self.time = 0.0
+        self._publish()
+
+    def _program(self, channel: str) -> Program:
+        p = self.values
+        segments = [
+            Segment(float(p[f"{channel}_time_{k}"]), float(p[f"{channel}_value_{k}"]), float(p[f"{channel}_ramp_{k}"]))
+            for k in range(1, SEGMENTS + 1)
+        ]
+        return Program(float(p[f"{channel}_initial"]), segments)
+
+    def _publish(self) -> None:
+        p = self.values
+        if p["climb_mode"]:
+            airspeed = self.climb_speeds.speed(float(p["altitude"]), float(p["mass"]))
+        else:
+            airspeed = self.programs["airspeed"].value(self.time)
+        self.outputs = {"altitude_setpoint": self.programs["altitude"].value(self.time), "airspeed_setpoint": airspeed}
+
+    def advance(self, current_time: float, step_size: float) -> list:
+        if not step_size > 0.0:
+            raise ValueError(f"communication step size = {step_size} s: it must be positive")
+        self.time = current_time + step_size
+        self._publish()
+        return []
+
+    def model_state(self) -> float:
+        return self.time
+
+    def restore_model_state(self, state: float) -> None:
+        self.time = state
+        self._publish()
