@@ -1,0 +1,255 @@
+"""The paper's four cases (section 4) as co-simulation scenarios: parameter sets and requirements.
+
+Each scenario is a parameter set for the SSP system (component names `setpoints`, `autopilot`,
+`aircraft`), a stop time, and the requirement checks its results must pass. `ssp.py` writes the
+parameter sets as .ssv files; the plots are in `plots.py`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from citation_plant import CITATION_II
+from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
+from citation_plant.performance import climb_rate, stall_speed
+from setpoint_program import ClimbSpeeds
+from tecs_autopilot import PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR, Limits
+
+from .climb_design import CLIMB_TABLE_PATH, ideal_time_to_climb
+
+STEP_TIME = 1.0  # the steps of the tuning cases start at 1 s [s]
+CLIMB_TOP = 12000.0  # [m]
+CLIMB_MEASURED_TO = CLIMB_TOP - 100.0  # the last 100 m are the altitude capture [m]
+
+
+@dataclass(frozen=True)
+class Requirement:
+    name: str
+    value: float
+    limit: float
+    comparison: str  # "<=" or ">="
+    unit: str
+
+    @property
+    def passed(self) -> bool:
+        if not math.isfinite(self.value):
+            return False
+        return self.value <= self.limit if self.comparison == "<=" else self.value >= self.limit
+
+    def as_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "value": self.value if math.isfinite(self.value) else None,
+            "limit": self.limit,
+            "comparison": self.comparison,
+            "unit": self.unit,
+            "passed": self.passed,
+        }
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    stop_time: float  # [s]
+    parameters: dict  # "component.variable" -> value
+    requirements: Callable  # (Result) -> list[Requirement]
+    figure: str  # which of the paper's figures the plot reproduces
+    extra: dict = field(default_factory=dict)
+
+
+def settling_time(t: np.ndarray, y: np.ndarray, target: float, band: float, start: float) -> float:
+    """Time after `start` from which |y - target| <= band to the end (inf if not settled)."""
+    outside = np.nonzero(np.abs(y - target) > band)[0]
+    if len(outside) == 0:
+        return 0.0
+    last = outside[-1]
+    return math.inf if last == len(t) - 1 else float(t[last + 1] - start)
+
+
+def _envelope_requirements(result) -> list[Requirement]:
+    """Never below the stall margin, never above M_MO."""
+    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+    every = max(1, len(h) // 400)
+    ratio = min(v[i] / stall_speed(CITATION_II, h[i], m[i]) for i in range(0, len(h), every))
+    return [
+        Requirement("lowest airspeed / 1-g stall speed", ratio, Limits().stall_margin - 0.05, ">=", "1"),
+        Requirement("highest Mach number", float(result["aircraft.mach"].max()), 0.72, "<=", "1"),
+    ]
+
+
+def _airspeed_step_requirements(result) -> list[Requirement]:
+    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
+    target = DEFAULT_AIRSPEED + 2.0
+    return [
+        Requirement("worst altitude deviation from trim", float(np.abs(h - h[0]).max()), 1.6, "<=", "m"),
+        Requirement(
+            "airspeed settling time (5 % of the step)",
+            settling_time(t, v, target, 0.1, STEP_TIME),
+            t[-1] - STEP_TIME - 30.0,
+            "<=",
+            "s",
+        ),
+    ]
+
+
+def _altitude_step_requirements(result) -> list[Requirement]:
+    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
+    target = DEFAULT_ALTITUDE + 10.0
+    return [
+        Requirement("worst airspeed deviation from trim", float(np.abs(v - v[0]).max()), 0.2, "<=", "m/s"),
+        Requirement(
+            "altitude settling time (5 % of the step)",
+            settling_time(t, h, target, 0.5, STEP_TIME),
+            t[-1] - STEP_TIME - 30.0,
+            "<=",
+            "s",
+        ),
+    ]
+
+
+def climb_figures(result) -> dict:
+    """Time to climb to CLIMB_MEASURED_TO and the ideal minimum time of the same plant."""
+    t, h, m = result["time"], result["aircraft.altitude"], result["aircraft.mass"]
+    reached = np.nonzero(h >= CLIMB_MEASURED_TO)[0]
+    flown = float(t[reached[0]]) if len(reached) else math.inf
+    upto = reached[0] + 1 if len(reached) else len(h)
+    ideal = ideal_time_to_climb(h[:upto], m[:upto], CLIMB_MEASURED_TO) if len(reached) else math.nan
+    return {"time_to_climb": flown, "ideal_time_to_climb": ideal}
+
+
+def _max_climb_requirements(result) -> list[Requirement]:
+    figures = climb_figures(result)
+    ratio = figures["time_to_climb"] / figures["ideal_time_to_climb"]
+    burnt = float(result["aircraft.mass"][0] - result["aircraft.mass"][-1])
+    return [
+        Requirement(
+            f"time to climb to {CLIMB_MEASURED_TO:.0f} m", figures["time_to_climb"], result["time"][-1], "<=", "s"
+        ),
+        Requirement("time to climb / ideal minimum time to climb", ratio, 1.05, "<=", "1"),
+        Requirement("fuel burnt in the climb", burnt, 1.0, ">=", "kg"),
+        *_envelope_requirements(result),
+    ]
+
+
+# The resilience sequence (paper Fig. 7), from 7000 m / Mach 0.54
+RESILIENCE_PHASES = {  # name: (start [s], altitude setpoint [m], airspeed setpoint [m/s])
+    "accelerated climb": (10.0, 7600.0, 180.0),
+    "steep climb while accelerating": (200.0, 9200.0, 195.0),
+    "constant-airspeed descent": (700.0, 8200.0, 195.0),
+    "steep descent while decelerating": (1000.0, 6000.0, 165.0),
+}
+RESILIENCE_END = 1500.0
+UNDERSHOOT_LIMIT = 30.0  # [m]; see the README (PoECP holds the path while thrust is at idle)
+
+
+def _phase_mask(t: np.ndarray, phase: str) -> np.ndarray:
+    starts = sorted(v[0] for v in RESILIENCE_PHASES.values())
+    start = RESILIENCE_PHASES[phase][0]
+    later = [s for s in starts if s > start]
+    end = later[0] if later else RESILIENCE_END
+    return (t >= start) & (t < end)
+
+
+def _resilience_requirements(result) -> list[Requirement]:
+    t = result["time"]
+    prio = result["autopilot.control_priority"]
+    limited = result["autopilot.thrust_limited"] > 0.5
+    throttle = result["aircraft.throttle"]
+    climb = _phase_mask(t, "steep climb while accelerating")
+    descent = _phase_mask(t, "steep descent while decelerating")
+    soecp_at_max = float(np.sum((prio == SPEED_ON_ELEVATOR) & limited & (throttle > 0.95) & climb) * (t[1] - t[0]))
+    poecp_at_idle = float(np.sum((prio == PATH_ON_ELEVATOR) & limited & (throttle < 0.05) & descent) * (t[1] - t[0]))
+    final = RESILIENCE_PHASES["steep descent while decelerating"][1]
+    undershoot = float(final - result["aircraft.altitude"][descent].min())
+    return [
+        Requirement("SoECP with thrust at maximum in the steep climb", soecp_at_max, 10.0, ">=", "s"),
+        Requirement("PoECP with thrust at idle in the steep descent", poecp_at_idle, 10.0, ">=", "s"),
+        Requirement("altitude undershoot at the end of the descent", undershoot, UNDERSHOOT_LIMIT, "<=", "m"),
+        *_envelope_requirements(result),
+    ]
+
+
+def _step(channel: str, k: int, time: float, value: float, ramp: float = 0.0) -> dict:
+    return {
+        f"setpoints.{channel}_time_{k}": time,
+        f"setpoints.{channel}_value_{k}": value,
+        f"setpoints.{channel}_ramp_{k}": ramp,
+    }
+
+
+def _trim_point(altitude=DEFAULT_ALTITUDE, airspeed=DEFAULT_AIRSPEED, mass=DEFAULT_MASS, **extra) -> dict:
+    return {
+        "aircraft.initial_altitude": altitude,
+        "aircraft.initial_airspeed": airspeed,
+        "aircraft.initial_mass": mass,
+        "setpoints.altitude_initial": altitude,
+        "setpoints.airspeed_initial": airspeed,
+        **extra,
+    }
+
+
+def _max_climb_parameters() -> dict:
+    """From sea level, trimmed in a steady climb at the best-climb speed just under full throttle."""
+    v = ClimbSpeeds.load(CLIMB_TABLE_PATH).speed(0.0, DEFAULT_MASS)
+    gamma = 0.98 * math.asin(climb_rate(CITATION_II, 0.0, v, DEFAULT_MASS) / v)
+    return {
+        **_trim_point(0.0, v, DEFAULT_MASS),
+        "aircraft.initial_flight_path_angle": gamma,
+        "aircraft.fuel_burn": True,
+        "setpoints.climb_mode": True,
+        "setpoints.altitude_initial": CLIMB_TOP,
+        # the sea-level climb angle (0.18 rad) exceeds the default path limit (0.15 rad): lift it so
+        # that the climb is flown on speed priority, at the best-climb speed, with all the energy
+        "autopilot.max_flight_path_angle": 0.3,
+    }
+
+
+def _resilience_parameters() -> dict:
+    parameters = _trim_point()
+    for k, (start, altitude, airspeed) in enumerate(RESILIENCE_PHASES.values(), start=1):
+        parameters |= _step("altitude", k, start, altitude) | _step("airspeed", k, start, airspeed)
+    return parameters
+
+
+SCENARIOS: dict[str, Scenario] = {
+    s.name: s
+    for s in (
+        Scenario(
+            "airspeed-step",
+            "+2 m/s airspeed step at 7000 m / Mach 0.54, altitude setpoint fixed (paper Fig. 4, left)",
+            300.0,
+            _trim_point() | _step("airspeed", 1, STEP_TIME, DEFAULT_AIRSPEED + 2.0),
+            _airspeed_step_requirements,
+            "Fig. 4",
+        ),
+        Scenario(
+            "altitude-step",
+            "+10 m altitude step at 7000 m / Mach 0.54, airspeed setpoint fixed (paper Fig. 4, right)",
+            300.0,
+            _trim_point() | _step("altitude", 1, STEP_TIME, DEFAULT_ALTITUDE + 10.0),
+            _altitude_step_requirements,
+            "Fig. 4",
+        ),
+        Scenario(
+            "max-climb",
+            "sea level to 12 km at the best rate of climb, with fuel burn (paper Figs. 5 and 6)",
+            2100.0,
+            _max_climb_parameters(),
+            _max_climb_requirements,
+            "Figs. 5 and 6",
+        ),
+        Scenario(
+            "resilience",
+            "anomalous setpoint sequence: thrust saturation, SoECP and PoECP (paper Fig. 7)",
+            RESILIENCE_END,
+            _resilience_parameters(),
+            _resilience_requirements,
+            "Fig. 7",
+        ),
+    )
+}
