@@ -178,5 +178,9 @@ def add_units_and_structure(
 
 
 def build_all(root: Path, dest: Path) -> list[Path]:
-    """Build every FMU of the project into `dest`."""
-    return [build_fmu(source, root, dest) for source in SOURCES]
+    """Build every FMU of the project into `dest`, then one .ssp per scenario."""
+    from .scenarios import SCENARIOS
+    from .ssp import pack
+
+    fmus = [build_fmu(source, root, dest) for source in SOURCES]
+    return fmus + [pack(name, dest, dest, root / "ssp") for name in SCENARIOS]

@@ -109,6 +109,151 @@ def design_climb(args: argparse.Namespace) -> int:
     return 0
 
 
+def _target(text: str, dist: Path) -> tuple[str, Path, object]:
+    """(name, .ssp path, Scenario or None) of a scenario name or an .ssp path."""
+    from .scenarios import SCENARIOS
+
+    if text in SCENARIOS:
+        return text, dist / f"{text}.ssp", SCENARIOS[text]
+    path = Path(text)
+    if path.suffix == ".ssp" or path.exists():
+        return path.stem, path, SCENARIOS.get(path.stem) if path.stem in SCENARIOS else None
+    raise SystemExit(f"error: {text!r} is neither a scenario ({', '.join(SCENARIOS)}) nor an .ssp file")
+
+
+def _plot(name: str, scenario, result, path: Path) -> None:
+    from . import plots
+
+    if scenario is None or not result.complete:
+        plots.plot_generic(result, path, f"{name}" + ("" if result.complete else " (incomplete)"))
+    elif scenario.name in ("airspeed-step", "altitude-step"):
+        plots.plot_step(result, path, f"{scenario.name}: {scenario.description}")
+    elif scenario.name == "max-climb":
+        from .climb_design import flight_envelope
+
+        envelope = flight_envelope(float(result["aircraft.mass"].mean()))
+        plots.plot_climb(result, envelope, path, f"{scenario.name}: {scenario.description}")
+    else:
+        plots.plot_resilience(result, path, f"{scenario.name}: {scenario.description}")
+
+
+def run_one(name: str, ssp: Path, scenario, args: argparse.Namespace) -> tuple[bool, list]:
+    """Run one SSP; write <out>/<name>.csv, .json and .png; return (passed, requirements)."""
+    import json
+
+    from tqdm import tqdm
+
+    from .runner import RunError, Runner
+
+    stop_time = args.stop_time or (scenario.stop_time if scenario else None)
+    if stop_time is None:
+        stop_time = _default_stop_time(ssp)
+    try:
+        runner = Runner(ssp, dict(args.set or []))
+        bar = tqdm(total=int(stop_time / args.step), desc=name, unit="step", leave=False, disable=None, mininterval=0.5)
+
+        def progress(done, total):
+            if done % 500 == 0 or done == total:
+                bar.n = done
+                bar.refresh()
+
+        result = runner.run(stop_time, args.step, progress)
+        bar.close()
+    except RunError as error:
+        print(f"error: {name}: {error}", file=sys.stderr)
+        return False, []
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+        write_csv(result, args.out / f"{name}.csv")
+        requirements = scenario.requirements(result) if scenario and result.complete else []
+        extra = {}
+        if scenario and scenario.name == "max-climb" and result.complete:
+            from .scenarios import climb_figures
+
+            extra = climb_figures(result)
+        summary = {
+            "scenario": name,
+            "ssp": str(ssp),
+            "description": scenario.description if scenario else "",
+            "step": args.step,
+            "stop_time": stop_time,
+            "simulated_time": float(result["time"][-1]),
+            "complete": result.complete,
+            "error": result.error,
+            "requirements": [r.as_dict() for r in requirements],
+            "passed": bool(result.complete and all(r.passed for r in requirements)),
+            **extra,
+        }
+        (args.out / f"{name}.json").write_text(json.dumps(summary, indent=1) + "\n")
+        _plot(name, scenario, result, args.out / f"{name}.png")
+    except OSError as error:
+        print(f"error: {name}: cannot write the results: {error}", file=sys.stderr)
+        return False, []
+    if not result.complete:
+        print(f"error: {name}: {result.error}", file=sys.stderr)
+        print(f"  the results up to t = {result['time'][-1]:g} s are in {args.out}", file=sys.stderr)
+    return summary["passed"], requirements
+
+
+def _default_stop_time(ssp: Path) -> float:
+    """The SSD's DefaultExperiment stopTime, or 60 s."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(ssp) as z:
+            root = ET.fromstring(z.read("SystemStructure.ssd"))
+        experiment = root.find("{http://ssp-standard.org/SSP1/SystemStructureDescription}DefaultExperiment")
+        return float(experiment.get("stopTime"))
+    except (OSError, KeyError, TypeError, AttributeError, ValueError, zipfile.BadZipFile):
+        return 60.0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run scenarios or SSP packages and print their requirement tables."""
+    from .scenarios import SCENARIOS
+
+    if args.all == bool(args.target):
+        print("error: give one scenario or .ssp file, or --all", file=sys.stderr)
+        return 2
+    targets = [_target(name, args.dist) for name in (SCENARIOS if args.all else [args.target])]
+    failed = []
+    rows = []
+    for name, ssp, scenario in targets:
+        if not ssp.exists():
+            print(f"error: {ssp} not found; build the packages with `python build_fmus.py`", file=sys.stderr)
+            return 2
+        passed, requirements = run_one(name, ssp, scenario, args)
+        rows += [(name, r) for r in requirements]
+        if not passed:
+            failed.append(name)
+    if rows:
+        width = max(len(r.name) for _, r in rows)
+        print(f"{'scenario':<14} {'requirement':<{width}} {'measured':>12} {'limit':>12}  result")
+        for name, r in rows:
+            value = f"{r.value:.4g}" if math.isfinite(r.value) else "never"
+            limit = f"{r.comparison} {r.limit:.4g}"
+            print(f"{name:<14} {r.name:<{width}} {value:>8} {r.unit:<3} {limit:>12}  {'pass' if r.passed else 'FAIL'}")
+    print(f"results in {args.out}/")
+    return 1 if failed else 0
+
+
+def list_scenarios(args: argparse.Namespace) -> int:
+    from .scenarios import SCENARIOS
+
+    for s in SCENARIOS.values():
+        print(f"{s.name:<14} {s.stop_time:6.0f} s  {s.description}")
+    return 0
+
+
+def write_ssp(args: argparse.Namespace) -> int:
+    from .ssp import write_ssp_sources
+
+    for path in write_ssp_sources():
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -147,6 +292,39 @@ def build_parser() -> argparse.ArgumentParser:
     )
     climb.add_argument("--out", type=Path, default=CLIMB_TABLE_PATH, help=f"output file (default: {CLIMB_TABLE_PATH})")
     climb.set_defaults(func=design_climb)
+
+    run_p = commands.add_parser(
+        "run",
+        help="co-simulate a scenario or any SSP package; write CSV, JSON and plot",
+        description="Co-simulate an SSP package with the project's runner (fmpy's FMI layer, parameter "
+        "bindings applied, units checked, fixed stepping order) and check the scenario's requirements. "
+        "Writes <out>/<name>.csv (time, then <component>.<variable>), <out>/<name>.json (requirements "
+        "with measured value, limit and pass/fail) and <out>/<name>.png.",
+    )
+    run_p.add_argument("target", nargs="?", help="scenario name (see `tecs-cosim list`) or path of an .ssp file")
+    run_p.add_argument("--all", action="store_true", help="run the four scenarios of the paper")
+    run_p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    run_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    run_p.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
+    run_p.add_argument("--stop-time", type=float, help="simulated time [s] (default: the scenario's)")
+    run_p.add_argument(
+        "--set",
+        type=_parse_assignment,
+        action="append",
+        metavar="COMPONENT.VARIABLE=VALUE",
+        help="override a parameter after the SSD's bindings, e.g. --set autopilot.k_h=0.02 (repeatable)",
+    )
+    run_p.set_defaults(func=run)
+
+    list_p = commands.add_parser("list", help="list the scenarios", description="List the scenarios.")
+    list_p.set_defaults(func=list_scenarios)
+
+    ssp_p = commands.add_parser(
+        "write-ssp",
+        help="regenerate ssp/SystemStructure.ssd and ssp/<scenario>.ssv from the contract and the scenarios",
+        description="Regenerate the committed SSP sources (build_fmus.py packs them).",
+    )
+    ssp_p.set_defaults(func=write_ssp)
     return parser
 
 

@@ -48,3 +48,19 @@ def ideal_time_to_climb(
     if rates.min() <= 0.0:
         raise ValueError(f"{top} m is above the ceiling at these masses")
     return float(np.trapezoid(1.0 / rates, heights))
+
+
+def flight_envelope(mass: float, data: AircraftData = CITATION_II) -> dict:
+    """Boundaries of the plant's envelope at a mass: 1-g stall speed and the M_MO speed per
+    altitude [m/s], and the service ceiling [m] (100 ft/min)."""
+    from citation_plant.atmosphere import density_and_sound_speed
+    from citation_plant.performance import service_ceiling, stall_speed
+
+    altitudes = np.arange(0.0, 14001.0, 500.0)
+    return {
+        "mass": mass,
+        "altitudes": altitudes.tolist(),
+        "stall": [stall_speed(data, h, mass) for h in altitudes],
+        "mmo": [data.max_operating_mach * density_and_sound_speed(h)[1] for h in altitudes],
+        "ceiling": service_ceiling(data, mass),
+    }

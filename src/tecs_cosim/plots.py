@@ -34,3 +34,137 @@ def plot_plant_run(result, path: Path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _shade(ax, t, mask, color, label):
+    """Shade the time intervals where mask is true."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], color=color, alpha=0.18, lw=0, label=label if k == 0 else None)
+
+
+def _energy_rates(result):
+    g = 9.80665
+    accel = result["aircraft.airspeed_rate"] / g
+    gamma = result["aircraft.flight_path_angle"]
+    return accel + gamma, accel - gamma
+
+
+def plot_step(result, path: Path, title: str) -> None:
+    """Paper Fig. 4: airspeed, altitude, energy rates, throttle and elevator of a tuning step."""
+    t = result["time"]
+    e_dot, l_dot = _energy_rates(result)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(t, result["aircraft.true_airspeed"], label="V")
+    ax.plot(t, result["setpoints.airspeed_setpoint"], "--", label="setpoint")
+    ax.set_ylabel("true airspeed [m/s]")
+    ax = axes[0, 1]
+    ax.plot(t, result["aircraft.altitude"], label="h")
+    ax.plot(t, result["setpoints.altitude_setpoint"], "--", label="setpoint")
+    ax.set_ylabel("altitude [m]")
+    ax = axes[1, 0]
+    ax.plot(t, e_dot, label="Ė = V̇/g + γ")
+    ax.plot(t, l_dot, label="L̇ = V̇/g - γ")
+    ax.set_ylabel("specific energy rates [1]")
+    ax = axes[1, 1]
+    ax.plot(t, result["aircraft.throttle"], label="throttle [1]")
+    ax2 = ax.twinx()
+    ax2.plot(t, np.degrees(result["aircraft.elevator"]), color="C3", label="elevator [deg]")
+    ax2.set_ylabel("elevator [deg]", color="C3")
+    ax.set_ylabel("throttle [1]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+        ax.ticklabel_format(useOffset=False, axis="y")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_climb(result, envelope: dict, path: Path, title: str) -> None:
+    """Paper Figs. 5 and 6: the climb over the plant's flight envelope, coloured by rate of climb;
+    the energy states over the climb."""
+    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
+    fig, (ax, ax_e) = plt.subplots(1, 2, figsize=(13, 6))
+    alt = np.asarray(envelope["altitudes"])
+    ax.plot(envelope["stall"], alt, "k-", label=f"1-g stall, {envelope['mass']:.0f} kg")
+    ax.plot(envelope["mmo"], alt, "k--", label="M_MO = 0.72")
+    ax.axhline(envelope["ceiling"], color="k", ls=":", label=f"service ceiling {envelope['ceiling']:.0f} m")
+    points = ax.scatter(v, h, c=result["aircraft.climb_rate"], s=3, cmap="viridis")
+    fig.colorbar(points, ax=ax, label="rate of climb [m/s]")
+    ax.set_xlabel("true airspeed [m/s]")
+    ax.set_ylabel("altitude [m]")
+    ax.set_title("climb over the flight envelope (Fig. 5)")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(True, alpha=0.3)
+    g = 9.80665
+    kinetic = v**2 / (2 * g)
+    ax_e.plot(t, h + kinetic, label="total energy height h + V²/2g [m]")
+    ax_e.plot(t, h, label="potential: h [m]")
+    ax_e.plot(t, kinetic, label="kinetic: V²/2g [m]")
+    ax_e.set_xlabel("time [s]")
+    ax_e.set_ylabel("energy height [m]")
+    ax_m = ax_e.twinx()
+    ax_m.plot(t, result["aircraft.mass"], color="C4", label="mass [kg]")
+    ax_m.set_ylabel("mass [kg]", color="C4")
+    ax_e.set_title("energy states (Fig. 6)")
+    ax_e.legend(loc="center right", fontsize=8)
+    ax_e.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_resilience(result, path: Path, title: str) -> None:
+    """Paper Fig. 7: the anomalous setpoint sequence, thrust saturation and priority modes shaded."""
+    t = result["time"]
+    limited = result["autopilot.thrust_limited"] > 0.5
+    prio = result["autopilot.control_priority"]
+    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    axes[0].plot(t, result["aircraft.true_airspeed"], label="V")
+    axes[0].plot(t, result["setpoints.airspeed_setpoint"], "--", label="setpoint")
+    axes[0].plot(t, result["autopilot.airspeed_command"], ":", label="protected command")
+    axes[0].set_ylabel("true airspeed [m/s]")
+    axes[1].plot(t, result["aircraft.altitude"], label="h")
+    axes[1].plot(t, result["setpoints.altitude_setpoint"], "--", label="setpoint")
+    axes[1].set_ylabel("altitude [m]")
+    axes[2].plot(t, result["aircraft.thrust"] / result["aircraft.max_thrust"], label="T / T_max")
+    axes[2].plot(t, result["aircraft.throttle"], ":", label="throttle")
+    axes[2].set_ylabel("thrust [1]")
+    axes[3].plot(t, np.degrees(result["aircraft.flight_path_angle"]), label="γ")
+    axes[3].plot(t, np.degrees(result["autopilot.flight_path_angle_command"]), "--", label="γ_c")
+    axes[3].set_ylabel("flight path angle [deg]")
+    for ax in axes:
+        _shade(ax, t, limited, "0.5", "thrust limited")
+        _shade(ax, t, prio == 1, "C1", "SoECP")
+        _shade(ax, t, prio == 2, "C2", "PoECP")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+        ax.ticklabel_format(useOffset=False, axis="y")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_generic(result, path: Path, title: str, most: int = 12) -> None:
+    """Any SSP's results: the first `most` output columns against time."""
+    names = [n for n in result.names[1:] if np.ptp(result[n]) > 0][:most] or result.names[1 : most + 1]
+    rows = (len(names) + 2) // 3
+    fig, axes = plt.subplots(rows, 3, figsize=(13, 2.6 * rows), sharex=True, squeeze=False)
+    for ax, name in zip(axes.flat, names):
+        ax.plot(result["time"], result[name])
+        ax.set_title(name, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    for ax in axes.flat[len(names) :]:
+        ax.set_visible(False)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -38,13 +38,13 @@ class Requirement:
     def passed(self) -> bool:
         if not math.isfinite(self.value):
             return False
-        return self.value <= self.limit if self.comparison == "<=" else self.value >= self.limit
+        return bool(self.value <= self.limit if self.comparison == "<=" else self.value >= self.limit)
 
     def as_dict(self) -> dict:
         return {
             "name": self.name,
-            "value": self.value if math.isfinite(self.value) else None,
-            "limit": self.limit,
+            "value": float(self.value) if math.isfinite(self.value) else None,
+            "limit": float(self.limit),
             "comparison": self.comparison,
             "unit": self.unit,
             "passed": self.passed,

@@ -6,8 +6,15 @@ which libcosim and Ecos refuse): every input of a component is connected to the 
 same name of another component. Components are listed in the stepping order: setpoints,
 autopilot, aircraft.
 
-`tecs-cosim write-ssp` writes `ssp/SystemStructure.ssd` and `ssp/<scenario>.ssv` (committed; a test
-keeps them equal to what this module generates); `build_fmus.py` packs `dist/<scenario>.ssp`.
+A scenario's parameters are bound per component, from `resources/<scenario>/<component>.ssv`,
+with the bare variable names: libcosim and Ecos read bindings on components only, and match
+names to the component's variables. Every parameter set is named after its scenario (Ecos applies
+a set only when it is named on its command line). The DefaultExperiment carries the OSP
+fixed-step annotation libcosim reads for its step.
+
+`tecs-cosim write-ssp` writes `ssp/SystemStructure.ssd` and `ssp/<scenario>/<component>.ssv`
+(committed; a test keeps them equal to what this module generates); `build_fmus.py` packs
+`dist/<scenario>.ssp`.
 """
 
 from __future__ import annotations
@@ -26,7 +33,9 @@ NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
+STEP = 0.02  # default communication step [s]
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 
@@ -62,8 +71,14 @@ def _units_element(parent_prefix: str, names: set[str]) -> ET.Element:
     return units
 
 
+def scenario_parameters(scenario: str, component: str) -> dict:
+    """A scenario's parameters of one component, by bare variable name."""
+    prefix = f"{component}."
+    return {k[len(prefix) :]: v for k, v in SCENARIOS[scenario].parameters.items() if k.startswith(prefix)}
+
+
 def system_structure(scenario: str | None = None) -> ET.Element:
-    """The SSD; with a scenario, its parameter set bound on the system."""
+    """The SSD; with a scenario, its parameter sets bound on the components."""
     root = ET.Element(_q("ssd", "SystemStructureDescription"), version="1.0", name="tecs-citation")
     system = ET.SubElement(
         root,
@@ -82,6 +97,10 @@ def system_structure(scenario: str | None = None) -> ET.Element:
             source=f"resources/{model}.fmu",
         )
         connectors = ET.SubElement(element, _q("ssd", "Connectors"))
+        if scenario is not None and scenario_parameters(scenario, component):
+            bindings = ET.SubElement(element, _q("ssd", "ParameterBindings"))
+            source = f"resources/{scenario}/{component}.ssv"
+            ET.SubElement(bindings, _q("ssd", "ParameterBinding"), source=source)
         for v in FMUS[model]:
             if v.causality not in ("input", "output"):
                 continue
@@ -101,27 +120,28 @@ def system_structure(scenario: str | None = None) -> ET.Element:
             endElement=end,
             endConnector=input_,
         )
-    if scenario is not None:
-        bindings = ET.Element(_q("ssd", "ParameterBindings"))
-        ET.SubElement(bindings, _q("ssd", "ParameterBinding"), source=f"resources/{scenario}.ssv")
-        system.insert(list(system).index(elements), bindings)  # the schema's order: before Elements
     root.append(_units_element("ssd", used_units))
     experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0")
     if scenario is not None:
         experiment.set("stopTime", str(SCENARIOS[scenario].stop_time))
+    annotation = ET.SubElement(
+        ET.SubElement(experiment, _q("ssd", "Annotations")), _q("ssc", "Annotation"), type="com.opensimulationplatform"
+    )
+    algorithm = ET.SubElement(annotation, _q("osp", "Algorithm"))
+    ET.SubElement(algorithm, _q("osp", "FixedStepAlgorithm"), baseStepSize=str(STEP))
     return root
 
 
-def parameter_set(scenario: str) -> ET.Element:
-    """The scenario's parameter values, named "component.variable", with their units."""
-    types = {(c, v.name): v for c, model in COMPONENTS for v in FMUS[model]}
+def parameter_set(scenario: str, component: str) -> ET.Element:
+    """A scenario's parameter values for one component, by bare variable name, with units."""
+    model = dict(COMPONENTS)[component]
+    types = {v.name: v for v in FMUS[model]}
     root = ET.Element(_q("ssv", "ParameterSet"), version="1.0", name=scenario)
     parameters = ET.SubElement(root, _q("ssv", "Parameters"))
     used_units: set[str] = set()
-    for name, value in SCENARIOS[scenario].parameters.items():
-        component, _, variable = name.partition(".")
-        v = types[(component, variable)]
-        p = ET.SubElement(parameters, _q("ssv", "Parameter"), name=name)
+    for variable, value in scenario_parameters(scenario, component).items():
+        v = types[variable]
+        p = ET.SubElement(parameters, _q("ssv", "Parameter"), name=variable)
         if v.type == "Boolean":
             ET.SubElement(p, _q("ssv", "Boolean"), value=str(bool(value)).lower())
         else:
@@ -136,24 +156,34 @@ def to_text(element: ET.Element) -> str:
     return ET.tostring(element, encoding="unicode", xml_declaration=True) + "\n"
 
 
-def write_ssp_sources(folder: Path = SSP_DIR) -> list[Path]:
-    """ssp/SystemStructure.ssd (the system, no bindings) and ssp/<scenario>.ssv."""
-    folder.mkdir(parents=True, exist_ok=True)
-    written = [folder / "SystemStructure.ssd"]
-    written[0].write_text(to_text(system_structure()))
+def source_files() -> dict[str, str]:
+    """Every committed SSP source: relative path under ssp/ -> text."""
+    files = {"SystemStructure.ssd": to_text(system_structure())}
     for name in SCENARIOS:
-        path = folder / f"{name}.ssv"
-        path.write_text(to_text(parameter_set(name)))
+        for component, _ in COMPONENTS:
+            if scenario_parameters(name, component):
+                files[f"{name}/{component}.ssv"] = to_text(parameter_set(name, component))
+    return files
+
+
+def write_ssp_sources(folder: Path = SSP_DIR) -> list[Path]:
+    """ssp/SystemStructure.ssd (the system, no bindings) and ssp/<scenario>/<component>.ssv."""
+    written = []
+    for relative, text in source_files().items():
+        path = folder / relative
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
         written.append(path)
     return written
 
 
 def pack(scenario: str, fmu_dir: Path, dest: Path, sources: Path = SSP_DIR) -> Path:
-    """dist/<scenario>.ssp: the SSD binding the scenario's .ssv, the .ssv and the three FMUs."""
+    """dist/<scenario>.ssp: the SSD binding the scenario's .ssv files, those and the three FMUs."""
     path = dest / f"{scenario}.ssp"
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", to_text(system_structure(scenario)))
-        z.write(sources / f"{scenario}.ssv", f"resources/{scenario}.ssv")
+        for ssv in sorted((sources / scenario).glob("*.ssv")):
+            z.write(ssv, f"resources/{scenario}/{ssv.name}")
         for _, model in COMPONENTS:
             z.write(fmu_dir / f"{model}.fmu", f"resources/{model}.fmu")
     return path
