@@ -136,12 +136,15 @@ def _max_climb_requirements(result) -> list[Requirement]:
     ]
 
 
-# The resilience sequence (paper Fig. 7), from 7000 m / Mach 0.54
+# The resilience sequence (paper Fig. 7). It starts at 3000 m / 130 m/s rather than at the tuning
+# point: at 7000 m / Mach 0.54 the thrust left for climbing while accelerating is so small that
+# speed priority would hold the aircraft nearly level for the whole climb.
+RESILIENCE_START = (3000.0, 130.0)  # altitude [m], true airspeed [m/s]
 RESILIENCE_PHASES = {  # name: (start [s], altitude setpoint [m], airspeed setpoint [m/s])
-    "accelerated climb": (10.0, 7600.0, 180.0),
-    "steep climb while accelerating": (200.0, 9200.0, 195.0),
-    "constant-airspeed descent": (700.0, 8200.0, 195.0),
-    "steep descent while decelerating": (1000.0, 6000.0, 165.0),
+    "accelerated climb": (10.0, 4000.0, 150.0),
+    "steep climb while accelerating": (250.0, 6000.0, 165.0),
+    "constant-airspeed descent": (800.0, 4500.0, 165.0),
+    "steep descent while decelerating": (1100.0, 2000.0, 140.0),
 }
 RESILIENCE_END = 1500.0
 UNDERSHOOT_LIMIT = 30.0  # [m]; see the README (PoECP holds the path while thrust is at idle)
@@ -210,7 +213,7 @@ def _max_climb_parameters() -> dict:
 
 
 def _resilience_parameters() -> dict:
-    parameters = _trim_point()
+    parameters = _trim_point(*RESILIENCE_START)
     for k, (start, altitude, airspeed) in enumerate(RESILIENCE_PHASES.values(), start=1):
         parameters |= _step("altitude", k, start, altitude) | _step("airspeed", k, start, airspeed)
     return parameters

@@ -54,7 +54,16 @@ class Autopilot:
             return False
         self._engage(m)
         values = dict(self.last.__dict__)
-        values.update(elevator=m.elevator, throttle=m.throttle, pitch=m.pitch_angle, thrust=m.thrust, holding=False)
+        values.update(
+            elevator=m.elevator,
+            throttle=m.throttle,
+            flight_path_angle=m.flight_path_angle,
+            acceleration=m.airspeed_rate / G0,
+            pitch=m.pitch_angle,
+            thrust=m.thrust,
+            airspeed=m.true_airspeed,
+            holding=False,
+        )
         self.last = Commands(**values)
         return True
 
