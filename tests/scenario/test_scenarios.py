@@ -1,0 +1,61 @@
+"""The paper's four cases, co-simulated by the runner on the built SSP packages."""
+
+import pytest
+
+from tecs_cosim.runner import Runner
+from tecs_cosim.scenarios import SCENARIOS
+
+
+@pytest.fixture(scope="module")
+def results(fmu_dir):
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            cache[name] = Runner(fmu_dir / f"{name}.ssp").run(SCENARIOS[name].stop_time)
+        return cache[name]
+
+    return get
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_scenario_meets_its_requirements(results, name):
+    result = results(name)
+    assert result.complete, result.error
+    requirements = SCENARIOS[name].requirements(result)
+    print()
+    for r in requirements:
+        print(f"{name}: {r.name}: {r.value:.4g} {r.unit} ({r.comparison} {r.limit:.4g})")
+    failed = [
+        f"{r.name}: {r.value:.4g} {r.unit}, limit {r.comparison} {r.limit:.4g}" for r in requirements if not r.passed
+    ]
+    assert not failed, "; ".join(failed)
+
+
+def test_csv_columns_are_component_dot_variable(results):
+    result = results("airspeed-step")
+    assert result.names[0] == "time"
+    assert {"aircraft.altitude", "autopilot.elevator_command", "setpoints.airspeed_setpoint"} <= set(result.names)
+    assert all(n.split(".")[0] in ("aircraft", "autopilot", "setpoints") for n in result.names[1:])
+
+
+def test_outputs_are_exchanged_before_the_first_step(results):
+    """The autopilot engaged at initialization: from t = 0 its commands are the plant's trim."""
+    result = results("altitude-step")
+    assert result["autopilot.holding"][0] == 0.0
+    assert result["autopilot.elevator_command"][0] == result["aircraft.elevator"][0]
+    assert result["autopilot.throttle_command"][0] == result["aircraft.throttle"][0]
+
+
+def test_runs_are_deterministic(fmu_dir):
+    a = Runner(fmu_dir / "airspeed-step.ssp").run(20.0)
+    b = Runner(fmu_dir / "airspeed-step.ssp").run(20.0)
+    assert (a.values == b.values).all()
+
+
+@pytest.mark.parametrize("step", [0.01, 0.05])
+def test_requirements_hold_at_other_communication_steps(fmu_dir, step):
+    for name in ("airspeed-step", "altitude-step"):
+        result = Runner(fmu_dir / f"{name}.ssp").run(SCENARIOS[name].stop_time, step)
+        failed = [f"{r.name}: {r.value:.4g}" for r in SCENARIOS[name].requirements(result) if not r.passed]
+        assert not failed, f"{name} at {step} s: {failed}"
