@@ -14,7 +14,7 @@ from tecs_controller_interface import VARIABLES, InterfaceSlave
 
 _GAIN_FIELDS = [f.name for f in fields(TecsGains)]
 _LIMIT_FIELDS = [f.name for f in fields(Limits)]
-_MEASURED = [f.name for f in fields(Measurement)]
+_MEASURED = Measurement._fields
 _COMMANDS = {  # output name: Commands field
     "elevator_command": "elevator",
     "throttle_command": "throttle",
@@ -55,7 +55,8 @@ class TecsController(InterfaceSlave):
         self._publish()
 
     def _measurement(self) -> Measurement:
-        return Measurement(**{name: float(self.values[name]) for name in _MEASURED})
+        values = self.values
+        return Measurement._make([float(values[name]) for name in _MEASURED])
 
     def _publish(self) -> None:
         last = self.autopilot.last

@@ -7,7 +7,7 @@ Each step: the autopilot reads the plant's outputs at t, its commands are held o
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +17,12 @@ from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoin
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEDULE_PATH = ROOT / "fmus" / "tecs_controller" / "gains" / "schedule.json"
-_MEASURED = [f.name for f in fields(Measurement)]
+_MEASURED = Measurement._fields
 
 
 def measurement(outputs: dict[str, float]) -> Measurement:
     """The autopilot's sensor view of the plant's outputs (the contract's connection names)."""
-    return Measurement(**{name: outputs[name] for name in _MEASURED})
+    return Measurement._make([outputs[name] for name in _MEASURED])
 
 
 @dataclass
@@ -54,7 +54,7 @@ def fly(
         sp = setpoints(t)
         commands = autopilot.update(dt, sp, measurement(outputs))
         plant_rows.append(list(outputs.values()))
-        ap_rows.append([float(x) for x in commands.__dict__.values()])
+        ap_rows.append([float(x) for x in commands])
         sp_rows.append([sp.altitude, sp.airspeed])
         if i < n:
             aircraft.step(dt, commands.elevator, commands.throttle)
@@ -64,6 +64,6 @@ def fly(
     return Trace(
         time=np.arange(n + 1) * dt,
         plant={name: plant[:, k] for k, name in enumerate(aircraft.outputs())},
-        autopilot={name: ap[:, k] for k, name in enumerate(commands.__dict__)},
+        autopilot={name: ap[:, k] for k, name in enumerate(commands._fields)},
         setpoint={"altitude": sps[:, 0], "airspeed": sps[:, 1]},
     )

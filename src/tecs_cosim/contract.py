@@ -8,7 +8,7 @@ Units are SI, angles in radians.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
 from citation_plant.data import CITATION_II
@@ -144,7 +144,7 @@ def _measured(name: str) -> Variable:
 TECS_CONTROLLER: tuple[Variable, ...] = (
     Variable("altitude_setpoint", "input", "m", "Altitude setpoint", start=DEFAULT_ALTITUDE),
     Variable("airspeed_setpoint", "input", "m/s", "True airspeed setpoint", start=DEFAULT_AIRSPEED),
-    *(_measured(f.name) for f in fields(Measurement)),
+    *(_measured(name) for name in Measurement._fields),
     _gain("k_tp", "1", "TECS thrust channel, proportional gain on the energy rate E_dot = V_dot/g + gamma"),
     _gain("k_ti", "1/s", "TECS thrust channel, integral gain on the energy rate error"),
     _gain("k_ep", "rad", "TECS pitch channel, proportional gain on gamma - V_dot/g (= -L_dot)"),

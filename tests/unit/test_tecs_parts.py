@@ -12,6 +12,7 @@ from tecs_autopilot import (
     Autopilot,
     GainSchedule,
     Limits,
+    Measurement,
     Setpoint,
     TecsGains,
 )
@@ -96,7 +97,7 @@ def test_first_commands_equal_the_trim():
 
 def test_commands_held_until_a_valid_measurement():
     autopilot = _autopilot()
-    zeros = measurement(dict.fromkeys(measurement(Aircraft().outputs()).__dict__, 0.0))
+    zeros = measurement(dict.fromkeys(Measurement._fields, 0.0))
     for _ in range(3):
         commands = autopilot.update(0.02, Setpoint(7000.0, 170.0), zeros)
         assert (commands.elevator, commands.throttle, commands.holding) == (0.01, 0.3, True)

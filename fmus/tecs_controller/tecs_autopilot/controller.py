@@ -53,8 +53,7 @@ class Autopilot:
         if m.problem():
             return False
         self._engage(m)
-        values = dict(self.last.__dict__)
-        values.update(
+        self.last = self.last._replace(
             elevator=m.elevator,
             throttle=m.throttle,
             flight_path_angle=m.flight_path_angle,
@@ -64,7 +63,6 @@ class Autopilot:
             airspeed=m.true_airspeed,
             holding=False,
         )
-        self.last = Commands(**values)
         return True
 
     def _engage(self, m: Measurement) -> None:
@@ -166,7 +164,7 @@ class Autopilot:
             "pitch_channel": self.pitch_channel.state(),
             "throttle_integral": self.throttle_loop.integral,
             "pitch_loop": [self.pitch_loop.base, self.pitch_loop.integral],
-            "last": list(self.last.__dict__.values()),
+            "last": list(self.last),
         }
 
     def set_state(self, s: dict) -> None:
@@ -180,6 +178,4 @@ class Autopilot:
 
 def _held(last: Commands) -> Commands:
     """The last commands, marked as held."""
-    values = dict(last.__dict__)
-    values["holding"] = True
-    return Commands(**values)
+    return last._replace(holding=True)

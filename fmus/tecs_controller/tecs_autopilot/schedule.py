@@ -58,11 +58,15 @@ class GainSchedule:
         return cls(json.loads(Path(path).read_text()))
 
     def at(self, true_airspeed: float, altitude: float) -> dict[str, float]:
-        """All inner-loop gains at a flight condition."""
-        return {
-            name: bilinear(self.airspeeds, self.altitudes, table, true_airspeed, altitude)
-            for name, table in self.gains.items()
-        }
+        """All inner-loop gains at a flight condition (the cell is located once for all)."""
+        i, wx = _bracket(self.airspeeds, true_airspeed)
+        j, wy = _bracket(self.altitudes, altitude)
+        gains = {}
+        for name, table in self.gains.items():
+            row0, row1 = table[j], table[j + 1]
+            low = row0[i] + wx * (row0[i + 1] - row0[i])
+            gains[name] = low + wy * (row1[i] + wx * (row1[i + 1] - row1[i]) - low)
+        return gains
 
     def stall_speed(self, altitude: float, mass: float) -> float:
         """1-g stall speed (true airspeed) [m/s] at an altitude [m] and mass [kg]."""

@@ -7,21 +7,22 @@ nothing of the plant's model.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from typing import NamedTuple
 
 G0 = 9.80665  # standard gravity [m/s2]
 
 NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR = 0, 1, 2  # control priority modes
 
 
-@dataclass(frozen=True)
-class Setpoint:
+class Setpoint(NamedTuple):
+    """Altitude and airspeed setpoints (NamedTuples: built every step)."""
+
     altitude: float  # [m]
     airspeed: float  # true airspeed [m/s]
 
 
-@dataclass(frozen=True)
-class Measurement:
+class Measurement(NamedTuple):
     altitude: float  # [m]
     true_airspeed: float  # [m/s]
     flight_path_angle: float  # [rad]
@@ -37,10 +38,11 @@ class Measurement:
 
     def problem(self) -> str:
         """Why this measurement cannot be flown on ("" if it can): non-finite or physically void."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not math.isfinite(value):
-                return f"{f.name} = {value} is not finite"
+        if not math.isfinite(sum(self)):
+            for name, value in zip(self._fields, self):
+                if not math.isfinite(value):
+                    return f"{name} = {value} is not finite"
+            return "the measurement overflows"
         if self.true_airspeed < 10.0 or self.mach <= 0.0 or self.mass <= 0.0 or self.max_thrust <= 0.0:
             return (
                 f"no valid measurement yet (true_airspeed = {self.true_airspeed}, mach = {self.mach}, "
@@ -78,9 +80,8 @@ class Limits:
     mach_margin: float = 0.02  # V_max = (M_MO - margin) x speed of sound [1]
 
 
-@dataclass(frozen=True)
-class Commands:
-    """The autopilot's commands and the diagnostics behind them."""
+class Commands(NamedTuple):
+    """The autopilot's commands and the diagnostics behind them (a NamedTuple: one per step)."""
 
     elevator: float  # elevator command [rad]
     throttle: float  # throttle command [1]

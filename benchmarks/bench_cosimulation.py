@@ -1,0 +1,96 @@
+"""Cost per communication step of the closed loop (setpoints, autopilot, plant):
+
+  (a) the three model packages called directly in one Python loop (no FMI);
+  (b) the project's runner on the airspeed-step SSP (fmpy's FMI layer, batched get/set);
+  (c) fmpy's own simulate_ssp on the same SSP.
+
+    python benchmarks/bench_cosimulation.py [--dist dist] [--seconds 200]
+
+Prints microseconds per 0.02 s step (median of three runs), the ratios to (a), and the real-time
+factor of (b).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+from pathlib import Path
+
+from fmpy.ssp.simulation import simulate_ssp
+
+from citation_plant import Aircraft
+from setpoint_program import Program, Segment
+from tecs_autopilot import Autopilot, GainSchedule, Limits, Setpoint, TecsGains
+from tecs_cosim.closed_loop import SCHEDULE_PATH, measurement
+from tecs_cosim.runner import Runner
+
+DT = 0.02
+
+
+def _median(run, repeats: int = 3) -> float:
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        steps = run()
+        samples.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(samples)
+
+
+def direct(seconds: float) -> float:
+    def run():
+        aircraft = Aircraft()
+        autopilot = Autopilot(GainSchedule.load(SCHEDULE_PATH), TecsGains(), Limits())
+        out = aircraft.outputs()
+        airspeed = Program(out["true_airspeed"], [Segment(1.0, out["true_airspeed"] + 2.0, 0.0)])
+        altitude = Program(out["altitude"], [])
+        n = int(seconds / DT)
+        for i in range(n):
+            t = i * DT
+            sp = Setpoint(altitude.value(t), airspeed.value(t))
+            c = autopilot.update(DT, sp, measurement(aircraft.outputs()))
+            aircraft.step(DT, c.elevator, c.throttle)
+        return n
+
+    return _median(run)
+
+
+def runner(ssp: Path, seconds: float) -> float:
+    def run():
+        result = Runner(ssp).run(seconds, DT)
+        return len(result.values) - 1
+
+    return _median(run)
+
+
+def fmpy_ssp(ssp: Path, seconds: float) -> float:
+    def run():
+        rows = simulate_ssp(str(ssp), stop_time=seconds, step_size=DT)
+        return len(rows)
+
+    return _median(run)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--dist", type=Path, default=Path("dist"))
+    parser.add_argument("--seconds", type=float, default=200.0, help="simulated time per run [s]")
+    args = parser.parse_args()
+    ssp = args.dist / "airspeed-step.ssp"
+    print(f"machine: {platform.machine()}, Python {platform.python_version()}; {args.seconds:g} s simulated per run")
+    a = direct(args.seconds)
+    print(f"(a) packages directly, one loop:  {a:7.1f} us per step")
+    if not ssp.exists():
+        print(f"{ssp} not found: build it with `python build_fmus.py`")
+        return
+    b = runner(ssp, args.seconds)
+    c = fmpy_ssp(ssp, args.seconds)
+    print(
+        f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b / a:4.2f} x (a), {DT * 1e6 / b:5.0f} x real time"
+    )
+    print(f"(c) fmpy simulate_ssp:            {c:7.1f} us per step  = {c / a:4.2f} x (a)")
+
+
+if __name__ == "__main__":
+    main()
