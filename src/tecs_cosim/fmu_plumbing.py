@@ -35,6 +35,15 @@ class InterfaceSlave(Fmi2Slave):
         self.start()
         for v in self.variables:
             self._register(v)
+        # Fast paths for Real traffic (pythonfmu's get_real/set_real call a Python getter or
+        # setter per variable): per value reference, where its value lives.
+        self._reals = [
+            (var.causality == Fmi2Causality.output or var.causality == Fmi2Causality.calculatedParameter, var.name)
+            if isinstance(var, Real)
+            else None
+            for var in self.vars.values()
+        ]
+        self._inputs = {v["name"] for v in self.variables if v["causality"] == "input"}
 
     def _register(self, v: dict) -> None:
         name = v["name"]
@@ -64,6 +73,30 @@ class InterfaceSlave(Fmi2Slave):
                 setter=setter,
             )
         )
+
+    def get_real(self, vrs):
+        if self.stale:
+            self._restart()
+        reals, outputs, values = self._reals, self.outputs, self.values
+        result = []
+        for vr in vrs:
+            entry = reals[vr]
+            if entry is None:
+                raise TypeError(f"Variable with valueReference={vr} is not of type Real!")
+            result.append(float(outputs[entry[1]] if entry[0] else values[entry[1]]))
+        return result
+
+    def set_real(self, vrs, values):
+        reals, inputs = self._reals, self._inputs
+        for vr, value in zip(vrs, values):
+            entry = reals[vr]
+            if entry is None or entry[0]:
+                super().set_real([vr], [value])  # the generic path says what is wrong
+            elif entry[1] in inputs:
+                self.values[entry[1]] = value
+                self.inputs_set.add(entry[1])
+            else:
+                self._set(next(v for v in self.variables if v["name"] == entry[1]), value)
 
     def _set(self, v: dict, value) -> None:
         name = v["name"]

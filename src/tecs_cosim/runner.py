@@ -15,7 +15,8 @@ every connection at 0.0 and ignores parameter bindings and units):
 - stepping in a fixed order, the order of the components in the SSD: before a component steps,
   its inputs are set from the latest outputs (Gauss-Seidel: a component stepped later sees the
   outputs its predecessors computed for the same step);
-- FMI traffic is batched: one setReal and one getReal call per FMU and step for Real variables.
+- FMI traffic is batched: one setReal and one getReal call per FMU and step for Real variables,
+  on preallocated arrays.
 
 An FMU error stops the run: the result keeps every step completed so far, is marked incomplete,
 and carries the FMU's own log messages.
@@ -35,7 +36,15 @@ from pathlib import Path
 import numpy as np
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2Boolean,
+    fmi2Integer,
+    fmi2Real,
+    fmi2True,
+    fmi2ValueReference,
+    fmi2Warning,
+)
 from fmpy.ssp.ssd import ns as SSP_NS
 from fmpy.ssp.ssd import read_ssd
 
@@ -112,7 +121,13 @@ def _parameter_values(ssd) -> dict[tuple[str, str], str]:
 
 
 class _Component:
-    """One FMU instance with its variables by name and batched input/output references."""
+    """One FMU instance with its variables by name and the batched FMI calls of a step.
+
+    Per step and FMU: one fmi2SetReal of all its connected inputs, fmi2DoStep, one fmi2GetReal of
+    its Real outputs (and one fmi2GetInteger / fmi2GetBoolean if it has such outputs). The calls go
+    to fmpy's loaded library with preallocated ctypes arrays; a status above fmi2Warning raises
+    fmpy's FMICallException as fmpy itself does.
+    """
 
     def __init__(self, name: str, fmu_path: Path, unzip_root: Path):
         self.name = name
@@ -130,8 +145,12 @@ class _Component:
             instanceName=name,
         )
         self.slave.instantiate(loggingOn=True, callbacks=self._callbacks)
-        self.outputs = [v for v in self.md.modelVariables if v.causality == "output"]
-        self.inputs: list = []  # (variable, source component, source variable) per connected input
+        outputs = [v for v in self.md.modelVariables if v.causality == "output"]
+        self.reals = [v for v in outputs if v.type == "Real"]
+        self.integers = [v for v in outputs if v.type in ("Integer", "Enumeration")]
+        self.booleans = [v for v in outputs if v.type == "Boolean"]
+        self.output_names = [v.name for v in (*self.reals, *self.integers, *self.booleans)]
+        self.inputs: list = []  # (input variable, source component, source variable)
 
     def set_value(self, name: str, value) -> None:
         v = self.variables.get(name)
@@ -147,32 +166,44 @@ class _Component:
         else:
             raise RunError(f"{self.name}.{name}: type {v.type} is not supported")
 
-    def prepare_batches(self) -> None:
-        reals = [v for v in self.outputs if v.type == "Real"]
-        self.real_out_refs = [v.valueReference for v in reals]
-        self.real_out_names = [v.name for v in reals]
-        self.int_out = [v for v in self.outputs if v.type in ("Integer", "Enumeration")]
-        self.bool_out = [v for v in self.outputs if v.type == "Boolean"]
-        self.input_refs = [v.valueReference for v, _, _ in self.inputs]
+    def prepare(self, positions: dict[tuple[str, str], tuple[int, int]]) -> None:
+        """Allocate the arrays of the batched calls; positions: (component, output) -> (slot, index)."""
+        dll, self._c = self.slave.dll, self.slave.component
+        self._get_real, self._get_int, self._get_bool = dll.fmi2GetReal, dll.fmi2GetInteger, dll.fmi2GetBoolean
+        self._set_real, self._do_step = dll.fmi2SetReal, dll.fmi2DoStep
+        n, ni, nb = len(self.reals), len(self.integers), len(self.booleans)
+        self._out_vr = (fmi2ValueReference * n)(*[v.valueReference for v in self.reals])
+        self._out = (fmi2Real * n)()
+        self._int_vr = (fmi2ValueReference * ni)(*[v.valueReference for v in self.integers])
+        self._int = (fmi2Integer * ni)()
+        self._bool_vr = (fmi2ValueReference * nb)(*[v.valueReference for v in self.booleans])
+        self._bool = (fmi2Boolean * nb)()
+        self._in_vr = (fmi2ValueReference * len(self.inputs))(*[v.valueReference for v, _, _ in self.inputs])
+        self._in = (fmi2Real * len(self.inputs))()
+        self._sources = [positions[(src, var)] for _, src, var in self.inputs]
 
-    def read_outputs(self) -> dict[str, float]:
-        values = dict(zip(self.real_out_names, self.slave.getReal(self.real_out_refs)))
-        if self.int_out:
-            values.update(
-                zip((v.name for v in self.int_out), self.slave.getInteger([v.valueReference for v in self.int_out]))
-            )
-        if self.bool_out:
-            values.update(
-                zip(
-                    (v.name for v in self.bool_out),
-                    map(float, self.slave.getBoolean([v.valueReference for v in self.bool_out])),
-                )
-            )
+    def _check(self, function: str, status: int) -> None:
+        if status > fmi2Warning:
+            raise FMICallException(function=function, status=status)
+
+    def read_outputs(self) -> list[float]:
+        self._check("fmi2GetReal", self._get_real(self._c, self._out_vr, len(self._out), self._out))
+        values = list(self._out)
+        if self.integers:
+            self._check("fmi2GetInteger", self._get_int(self._c, self._int_vr, len(self._int), self._int))
+            values += map(float, self._int)
+        if self.booleans:
+            self._check("fmi2GetBoolean", self._get_bool(self._c, self._bool_vr, len(self._bool), self._bool))
+            values += (1.0 if b else 0.0 for b in self._bool)
         return values
 
-    def write_inputs(self, latest: dict[str, dict[str, float]]) -> None:
-        if self.input_refs:
-            self.slave.setReal(self.input_refs, [latest[src][var] for _, src, var in self.inputs])
+    def write_inputs(self, latest: list[list[float]]) -> None:
+        if self._sources:
+            self._in[:] = [latest[slot][index] for slot, index in self._sources]
+            self._check("fmi2SetReal", self._set_real(self._c, self._in_vr, len(self._in), self._in))
+
+    def do_step(self, t: float, step: float) -> None:
+        self._check("fmi2DoStep", self._do_step(self._c, t, step, fmi2True))
 
 
 class Runner:
@@ -264,54 +295,49 @@ class Runner:
             end = components[ec]
             end.inputs.append((end.variables[ev], sc, sv))
         ordered = [components[name] for name in self.order]
+        positions = {(c.name, n): (slot, k) for slot, c in enumerate(ordered) for k, n in enumerate(c.output_names)}
         for c in ordered:
-            c.prepare_batches()
+            c.prepare(positions)
             c.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
         for (component, variable), value in self.parameters.items():
             components[component].set_value(variable, value)
         for c in ordered:
             c.slave.enterInitializationMode()
-        latest = {c.name: c.read_outputs() for c in ordered}
+        latest = [c.read_outputs() for c in ordered]
         for _ in ordered:
-            for c in ordered:
+            for slot, c in enumerate(ordered):
                 c.write_inputs(latest)
-                latest[c.name] = c.read_outputs()
-        for c in ordered:
+                latest[slot] = c.read_outputs()
+        for slot, c in enumerate(ordered):
             c.slave.exitInitializationMode()
-            latest[c.name] = c.read_outputs()
+            latest[slot] = c.read_outputs()
 
-        names = ["time"] + [
-            f"{c.name}.{n}"
-            for c in ordered
-            for n in (*c.real_out_names, *(v.name for v in c.int_out), *(v.name for v in c.bool_out))
-        ]
+        names = ["time"] + [f"{c.name}.{n}" for c in ordered for n in c.output_names]
         n_steps = int(math.floor(stop_time / step + 1e-9))
         rows = np.empty((n_steps + 1, len(names)))
-        rows[0] = [0.0] + [latest[c.name][n] for c, n in _columns(ordered)]
+        rows[0] = [0.0, *(x for values in latest for x in values)]
         done = 0
         error = ""
         for i in range(n_steps):
             t = i * step
             try:
-                for c in ordered:
+                for slot, c in enumerate(ordered):
                     c.write_inputs(latest)
-                    c.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-                    latest[c.name] = c.read_outputs()
+                    c.do_step(t, step)
+                    latest[slot] = c.read_outputs()
             except FMICallException as failure:
                 messages = [m for comp in ordered for m in comp.log if not m.startswith("[OK]")]
-                error = f"t = {t:g} s: {c.name} stopped the run ({failure})" + (
-                    "\n" + "\n".join(messages[-5:]) if messages else ""
-                )
+                detail = "\n".join(messages[-5:])
+                error = f"t = {t:g} s: {c.name} stopped the run ({failure})" + (f"\n{detail}" if detail else "")
                 break
-            rows[i + 1] = [(i + 1) * step] + [latest[comp.name][n] for comp, n in _columns(ordered)]
+            row = rows[i + 1]
+            row[0] = (i + 1) * step
+            k = 1
+            for values in latest:
+                row[k : k + len(values)] = values
+                k += len(values)
             done = i + 1
             if progress is not None:
                 progress(done, n_steps)
         log = [f"{c.name}: {m}" for c in ordered for m in c.log]
         return Result(names, rows[: done + 1], complete=not error, error=error, log=log)
-
-
-def _columns(ordered):
-    for c in ordered:
-        for n in (*c.real_out_names, *(v.name for v in c.int_out), *(v.name for v in c.bool_out)):
-            yield c, n
