@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import argparse
 import platform
-import statistics
-import time
 from pathlib import Path
 
 from fmpy.ssp.simulation import simulate_ssp
+from timing import median_us_per_step
 
 from citation_plant import Aircraft
 from setpoint_program import Program, Segment
@@ -27,15 +26,6 @@ from tecs_cosim.closed_loop import SCHEDULE_PATH, measurement
 from tecs_cosim.runner import Runner
 
 DT = 0.02
-
-
-def _median(run, repeats: int = 3) -> float:
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        steps = run()
-        samples.append((time.perf_counter() - t0) / steps * 1e6)
-    return statistics.median(samples)
 
 
 def direct(seconds: float) -> float:
@@ -53,7 +43,7 @@ def direct(seconds: float) -> float:
             aircraft.step(DT, c.elevator, c.throttle)
         return n
 
-    return _median(run)
+    return median_us_per_step(run, repeats=3)
 
 
 def runner(ssp: Path, seconds: float) -> float:
@@ -61,7 +51,7 @@ def runner(ssp: Path, seconds: float) -> float:
         result = Runner(ssp).run(seconds, DT)
         return len(result.values) - 1
 
-    return _median(run)
+    return median_us_per_step(run, repeats=3)
 
 
 def fmpy_ssp(ssp: Path, seconds: float) -> float:
@@ -69,7 +59,7 @@ def fmpy_ssp(ssp: Path, seconds: float) -> float:
         rows = simulate_ssp(str(ssp), stop_time=seconds, step_size=DT)
         return len(rows)
 
-    return _median(run)
+    return median_us_per_step(run, repeats=3)
 
 
 def main() -> None:

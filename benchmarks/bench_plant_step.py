@@ -13,26 +13,16 @@ from __future__ import annotations
 import argparse
 import math
 import platform
-import statistics
 import tempfile
-import time
 from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from timing import median_us_per_step
 
 from citation_plant import Aircraft
 
 DT = 0.02
-
-
-def _median_us(run, steps: int, repeats: int = 5) -> float:
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run(steps)
-        samples.append((time.perf_counter() - t0) / steps * 1e6)
-    return statistics.median(samples)
 
 
 def in_process(steps: int) -> tuple[float, float]:
@@ -49,7 +39,7 @@ def in_process(steps: int) -> tuple[float, float]:
             aircraft.step(DT, elevator + 1e-3 * math.sin(i * 0.01), throttle)
             aircraft.outputs()
 
-    return _median_us(rk4_only, steps), _median_us(full_step, steps)
+    return median_us_per_step(rk4_only, steps), median_us_per_step(full_step, steps)
 
 
 def through_fmpy(fmu: Path, steps: int) -> float:
@@ -79,7 +69,7 @@ def through_fmpy(fmu: Path, steps: int) -> float:
             t += DT
         clock[0] = t
 
-    cost = _median_us(run, steps)
+    cost = median_us_per_step(run, steps)
     slave.terminate()
     slave.freeInstance()
     return cost

@@ -29,6 +29,12 @@ def _parse_assignment(text: str) -> tuple[str, float | bool]:
         raise argparse.ArgumentTypeError(f"{text!r}: value is not a number or true/false") from error
 
 
+def _add_set_option(parser: argparse.ArgumentParser, metavar: str, help_text: str) -> None:
+    parser.add_argument(
+        "--set", type=_parse_assignment, action="append", metavar=metavar, help=f"{help_text} (repeatable)"
+    )
+
+
 def write_csv(result, path: Path) -> None:
     """One row per communication point, first column `time`."""
     with path.open("w", newline="") as f:
@@ -267,13 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     fly.add_argument("--stop-time", type=float, default=120.0, help="simulated time [s] (default 120)")
     fly.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
-    fly.add_argument(
-        "--set",
-        type=_parse_assignment,
-        action="append",
-        metavar="NAME=VALUE",
-        help="set a parameter before initialization, e.g. --set initial_altitude=3000 (repeatable)",
-    )
+    _add_set_option(fly, "NAME=VALUE", "set a parameter before initialization, e.g. --set initial_altitude=3000")
     fly.set_defaults(func=fly_trim)
 
     design = commands.add_parser(
@@ -307,12 +307,10 @@ def build_parser() -> argparse.ArgumentParser:
     run_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
     run_p.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
     run_p.add_argument("--stop-time", type=float, help="simulated time [s] (default: the scenario's)")
-    run_p.add_argument(
-        "--set",
-        type=_parse_assignment,
-        action="append",
-        metavar="COMPONENT.VARIABLE=VALUE",
-        help="override a parameter after the SSD's bindings, e.g. --set autopilot.k_h=0.02 (repeatable)",
+    _add_set_option(
+        run_p,
+        "COMPONENT.VARIABLE=VALUE",
+        "override a parameter after the SSD's bindings, e.g. --set autopilot.k_h=0.02",
     )
     run_p.set_defaults(func=run)
 

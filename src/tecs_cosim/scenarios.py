@@ -82,34 +82,21 @@ def _envelope_requirements(result) -> list[Requirement]:
     ]
 
 
-def _airspeed_step_requirements(result) -> list[Requirement]:
-    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
-    target = DEFAULT_AIRSPEED + 2.0
-    return [
-        Requirement("worst altitude deviation from trim", float(np.abs(h - h[0]).max()), 1.6, "<=", "m"),
-        Requirement(
-            "airspeed settling time (5 % of the step)",
-            settling_time(t, v, target, 0.1, STEP_TIME),
-            t[-1] - STEP_TIME - 30.0,
-            "<=",
-            "s",
-        ),
-    ]
+def _step_requirements(stepped: str, held: str, step: float, limit: float, unit: str):
+    """Requirements of a tuning step: the held variable stays within `limit` of trim, the stepped
+    one settles within 5 % of the step before the last 30 s."""
+    names = {"altitude": "aircraft.altitude", "airspeed": "aircraft.true_airspeed"}
+    trim = {"altitude": DEFAULT_ALTITUDE, "airspeed": DEFAULT_AIRSPEED}
 
+    def requirements(result) -> list[Requirement]:
+        t, y, x = result["time"], result[names[stepped]], result[names[held]]
+        settling = settling_time(t, y, trim[stepped] + step, 0.05 * step, STEP_TIME)
+        return [
+            Requirement(f"worst {held} deviation from trim", float(np.abs(x - x[0]).max()), limit, "<=", unit),
+            Requirement(f"{stepped} settling time (5 % of the step)", settling, t[-1] - STEP_TIME - 30.0, "<=", "s"),
+        ]
 
-def _altitude_step_requirements(result) -> list[Requirement]:
-    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
-    target = DEFAULT_ALTITUDE + 10.0
-    return [
-        Requirement("worst airspeed deviation from trim", float(np.abs(v - v[0]).max()), 0.2, "<=", "m/s"),
-        Requirement(
-            "altitude settling time (5 % of the step)",
-            settling_time(t, h, target, 0.5, STEP_TIME),
-            t[-1] - STEP_TIME - 30.0,
-            "<=",
-            "s",
-        ),
-    ]
+    return requirements
 
 
 def climb_figures(result) -> dict:
@@ -227,7 +214,7 @@ SCENARIOS: dict[str, Scenario] = {
             "+2 m/s airspeed step at 7000 m / Mach 0.54, altitude setpoint fixed (paper Fig. 4, left)",
             300.0,
             _trim_point() | _step("airspeed", 1, STEP_TIME, DEFAULT_AIRSPEED + 2.0),
-            _airspeed_step_requirements,
+            _step_requirements("airspeed", "altitude", 2.0, 1.6, "m"),
             "Fig. 4",
         ),
         Scenario(
@@ -235,7 +222,7 @@ SCENARIOS: dict[str, Scenario] = {
             "+10 m altitude step at 7000 m / Mach 0.54, airspeed setpoint fixed (paper Fig. 4, right)",
             300.0,
             _trim_point() | _step("altitude", 1, STEP_TIME, DEFAULT_ALTITUDE + 10.0),
-            _altitude_step_requirements,
+            _step_requirements("altitude", "airspeed", 10.0, 0.2, "m/s"),
             "Fig. 4",
         ),
         Scenario(
