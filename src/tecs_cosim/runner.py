@@ -282,7 +282,11 @@ class Runner:
                     raise RunError(f"component {element.name}: {element.source} is not in the archive")
                 components[element.name] = _Component(element.name, source, unzip_root)
             self._check(components)
-            return self._simulate(components, stop_time, step, progress)
+            try:
+                return self._simulate(components, stop_time, step, progress)
+            except FMICallException as error:  # the stepping loop catches its own: this is initialization
+                messages = [f"{c.name}: {m}" for c in components.values() for m in c.log if not m.startswith("[OK]")]
+                raise RunError(f"initialization failed: {error}" + "".join(f"\n{m}" for m in messages[-5:])) from error
         finally:
             for component in components.values():
                 with contextlib.suppress(FMICallException):  # an instance in error may refuse
