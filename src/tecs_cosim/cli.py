@@ -260,6 +260,17 @@ def write_ssp(args: argparse.Namespace) -> int:
     return 0
 
 
+def host_env(args: argparse.Namespace) -> int:
+    from .host_env import shell_lines
+
+    try:
+        print(shell_lines())
+    except FileNotFoundError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -323,6 +334,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Regenerate the committed SSP sources (build_fmus.py packs them).",
     )
     ssp_p.set_defaults(func=write_ssp)
+
+    env_p = commands.add_parser(
+        "host-env",
+        help="print the environment a native FMI host (Ecos, a C program) needs for these FMUs",
+        description="Print export lines (LD_PRELOAD of libpython, PYTHONHOME, PYTHONPATH) for the running "
+        'interpreter, e.g. eval "$(tecs-cosim host-env)" before running ecos.',
+    )
+    env_p.set_defaults(func=host_env)
     return parser
 
 

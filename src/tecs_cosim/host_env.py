@@ -1,0 +1,40 @@
+"""The environment a native (non-Python) FMI host needs to load this project's pythonfmu FMUs.
+
+pythonfmu's binary does not link libpython: a native host must preload the interpreter's shared
+library, and the embedded interpreter must find its standard library (PYTHONHOME) and, for FMUs
+that need more than the standard library, its packages (PYTHONPATH). Ours need only the
+standard library.
+"""
+
+from __future__ import annotations
+
+import os
+import site
+import sys
+import sysconfig
+from pathlib import Path
+
+
+def libpython() -> Path:
+    """The shared libpython of the running interpreter."""
+    libdir = Path(sysconfig.get_config_var("LIBDIR") or "")
+    for name in (sysconfig.get_config_var("INSTSONAME"), sysconfig.get_config_var("LDLIBRARY")):
+        if name and (libdir / name).is_file():
+            return libdir / name
+    raise FileNotFoundError(
+        f"no shared libpython next to {sys.executable}: this interpreter was built without --enable-shared"
+    )
+
+
+def native_host_environment() -> dict[str, str]:
+    """LD_PRELOAD, PYTHONHOME and PYTHONPATH for a native host, for the running interpreter."""
+    return {
+        "LD_PRELOAD": str(libpython()),
+        "PYTHONHOME": sys.base_prefix,
+        "PYTHONPATH": os.pathsep.join(site.getsitepackages()),
+    }
+
+
+def shell_lines() -> str:
+    """`export` lines for a POSIX shell."""
+    return "\n".join(f"export {k}={v}" for k, v in native_host_environment().items())
