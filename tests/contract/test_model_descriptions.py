@@ -1,5 +1,7 @@
 """Every built FMU's modelDescription.xml against the interface contract and the FMI schema."""
 
+import shutil
+import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -61,3 +63,13 @@ def test_unit_definitions_sit_between_cosimulation_and_log_categories(fmu):
     tags = [child.tag for child in root]
     assert tags.index("CoSimulation") < tags.index("UnitDefinitions") < tags.index("TypeDefinitions")
     assert tags.index("TypeDefinitions") < tags.index("LogCategories")
+
+
+def test_fmutool_check_passes(fmu):
+    """fmu-manipulation-toolbox's conformity and semantic checks."""
+    fmutool = shutil.which("fmutool")
+    assert fmutool, "fmutool comes with the test extra (fmu-manipulation-toolbox)"
+    done = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=300)
+    output = done.stdout + done.stderr
+    assert done.returncode == 0, output
+    assert "compliant with FMI-2.0" in output and "No semantic error" in output, output
