@@ -1,0 +1,78 @@
+"""How often a native FMI host (Ecos's `ecos` command) fails at process exit with our FMUs.
+
+    python benchmarks/native_host_exit.py [--dist dist] [--runs 30] [--stop-time 5]
+
+Runs `ecos simulate` on each scenario's package `--runs` times with the environment of
+`tecs-cosim host-env`, and counts the runs that exit non-zero (a crash at exit shows as a signal,
+e.g. -11 or -6) and those whose CSV is incomplete. Not a timed test: a measurement to quote.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import csv
+import os
+import shutil
+import stat
+import subprocess
+import tempfile
+from pathlib import Path
+
+import ecospy
+
+from tecs_cosim.host_env import native_host_environment
+from tecs_cosim.scenarios import SCENARIOS
+
+
+def ecos_command(folder: Path) -> Path:
+    command = folder / "ecos"
+    shutil.copy2(Path(ecospy.__file__).parent / "binaries" / "ecos", command)
+    command.chmod(command.stat().st_mode | stat.S_IXUSR)
+    return command
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--dist", type=Path, default=Path("dist"))
+    parser.add_argument("--runs", type=int, default=30)
+    parser.add_argument("--stop-time", type=float, default=5.0)
+    args = parser.parse_args()
+    environment = {**os.environ, **native_host_environment()}
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        command = ecos_command(folder)
+        for name in SCENARIOS:
+            codes = collections.Counter()
+            incomplete = 0
+            for _ in range(args.runs):
+                done = subprocess.run(
+                    [
+                        str(command),
+                        "simulate",
+                        "--path",
+                        str((args.dist / f"{name}.ssp").resolve()),
+                        "--stepSize",
+                        "0.02",
+                        "--stopTime",
+                        str(args.stop_time),
+                        "--parameterSet",
+                        name,
+                        "--noParallel",
+                        "-l",
+                        "warn",
+                    ],
+                    cwd=folder,
+                    env=environment,
+                    capture_output=True,
+                    timeout=300,
+                )
+                codes[done.returncode] += 1
+                rows = list(csv.reader((folder / f"{name}.csv").open())) if (folder / f"{name}.csv").exists() else []
+                last = float(rows[-1][1]) if len(rows) > 1 else 0.0
+                incomplete += last < args.stop_time - 0.03
+            print(f"{name:<14} {args.runs} runs: exit codes {dict(codes)}, incomplete CSV {incomplete}")
+
+
+if __name__ == "__main__":
+    main()
