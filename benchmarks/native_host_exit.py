@@ -1,10 +1,12 @@
-"""How often a native FMI host (Ecos's `ecos` command) fails at process exit with our FMUs.
+"""How often a native FMI host fails at process exit with our FMUs.
 
     python benchmarks/native_host_exit.py [--dist dist] [--runs 30] [--stop-time 5]
 
-Runs `ecos simulate` on each scenario's package `--runs` times with the environment of
-`tecs-cosim host-env`, and counts the runs that exit non-zero (a crash at exit shows as a signal,
-e.g. -11 or -6) and those whose CSV is incomplete. Not a timed test: a measurement to quote.
+Two native hosts, each run `--runs` times with the environment of `tecs-cosim host-env`:
+Ecos's `ecos simulate` on each scenario's package (counting the runs that exit non-zero, a crash at
+exit shows as a signal such as -11 or -6, and those whose CSV is incomplete), and a minimal C host
+(`c_host/fmi2_host.c`, compiled here with the system's cc) on each FMU alone. Not a timed test: a
+measurement to quote.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import tempfile
 from pathlib import Path
 
 import ecospy
+from fmpy import read_model_description
 
 from tecs_cosim.host_env import native_host_environment
 from tecs_cosim.scenarios import SCENARIOS
@@ -71,7 +74,35 @@ def main() -> None:
                 rows = list(csv.reader((folder / f"{name}.csv").open())) if (folder / f"{name}.csv").exists() else []
                 last = float(rows[-1][1]) if len(rows) > 1 else 0.0
                 incomplete += last < args.stop_time - 0.03
-            print(f"{name:<14} {args.runs} runs: exit codes {dict(codes)}, incomplete CSV {incomplete}")
+            print(f"ecos   {name:<16} {args.runs} runs: exit codes {dict(codes)}, incomplete CSV {incomplete}")
+        c_host(args, folder, environment)
+
+
+def c_host(args, folder: Path, environment: dict) -> None:
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        print("no C compiler: C host not measured")
+        return
+    host = folder / "fmi2_host"
+    subprocess.run(
+        [compiler, "-O2", "-o", str(host), str(Path(__file__).parent / "c_host" / "fmi2_host.c"), "-ldl"], check=True
+    )
+    steps = str(int(args.stop_time / 0.02))
+    for model in ("Aircraft3DoF", "TecsController", "SetpointSchedule"):
+        fmu = args.dist / f"{model}.fmu"
+        unzipped = folder / model
+        shutil.unpack_archive(fmu, unzipped, "zip")
+        guid = read_model_description(str(fmu)).guid
+        codes = collections.Counter()
+        for _ in range(args.runs):
+            done = subprocess.run(
+                [str(host), str(unzipped.resolve()), model, guid, steps, "0.02"],
+                env=environment,
+                capture_output=True,
+                timeout=300,
+            )
+            codes[done.returncode] += 1
+        print(f"C host {model:<16} {args.runs} runs: exit codes {dict(codes)}")
 
 
 if __name__ == "__main__":

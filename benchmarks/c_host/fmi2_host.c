@@ -1,0 +1,70 @@
+/* A minimal native FMI 2.0 co-simulation host: loads one FMU's shared library, instantiates it,
+ * initializes it with its start values, steps it and frees it, then exits. Used to measure how
+ * often a native host fails at process exit with a pythonfmu FMU (benchmarks/native_host_exit.py).
+ *
+ *   fmi2_host <unzipped FMU folder> <model identifier> <guid> <steps> <step size>
+ */
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+typedef void *fmi2Component;
+typedef int fmi2Status;
+typedef void (*Logger)(void *, const char *, fmi2Status, const char *, const char *, ...);
+typedef struct {
+    Logger logger;
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void *stepFinished;
+    void *componentEnvironment;
+} Callbacks;
+
+static void logger(void *env, const char *name, fmi2Status status, const char *category, const char *message, ...) {
+    (void)env; (void)category;
+    va_list args;
+    va_start(args, message);
+    fprintf(stderr, "[%s %d] ", name, status);
+    vfprintf(stderr, message, args);
+    fprintf(stderr, "\n");
+    va_end(args);
+}
+
+typedef fmi2Component (*Instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int);
+typedef fmi2Status (*Setup)(fmi2Component, int, double, double, int, double);
+typedef fmi2Status (*Call)(fmi2Component);
+typedef fmi2Status (*DoStep)(fmi2Component, double, double, int);
+typedef void (*Free)(fmi2Component);
+
+#define LOAD(type, name) type name = (type)dlsym(lib, #name); if (!name) { fprintf(stderr, "no %s\n", #name); return 2; }
+
+int main(int argc, char **argv) {
+    if (argc != 6) { fprintf(stderr, "usage: %s folder model guid steps step\n", argv[0]); return 2; }
+    char path[4096], uri[4096];
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
+    snprintf(uri, sizeof uri, "file://%s/resources", argv[1]);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { fprintf(stderr, "%s\n", dlerror()); return 2; }
+    LOAD(Instantiate, fmi2Instantiate)
+    LOAD(Setup, fmi2SetupExperiment)
+    LOAD(Call, fmi2EnterInitializationMode)
+    LOAD(Call, fmi2ExitInitializationMode)
+    LOAD(DoStep, fmi2DoStep)
+    LOAD(Call, fmi2Terminate)
+    LOAD(Free, fmi2FreeInstance)
+    Callbacks callbacks = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("host", 1, argv[3], uri, &callbacks, 0, 0);
+    if (!c) { fprintf(stderr, "instantiation failed\n"); return 3; }
+    int steps = atoi(argv[4]);
+    double h = atof(argv[5]);
+    if (fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) > 1 || fmi2EnterInitializationMode(c) > 1 ||
+        fmi2ExitInitializationMode(c) > 1) { fprintf(stderr, "initialization failed\n"); return 4; }
+    for (int i = 0; i < steps; i++) {
+        if (fmi2DoStep(c, i * h, h, 1) > 1) { fprintf(stderr, "step %d failed\n", i); return 5; }
+    }
+    fmi2Terminate(c);
+    fmi2FreeInstance(c);
+    printf("done %d steps\n", steps);
+    fflush(stdout);
+    return 0;
+}
