@@ -94,7 +94,9 @@ class Aircraft:
         self.elevator_command = self.trim_point.elevator
         self.throttle_command = self.trim_point.throttle
         self._clip_reported: set[str] = set()
-        self.condition = self.dynamics.evaluate(self.state, self.elevator_command, self.throttle_command)[1]
+        self._derivative, self.condition = self.dynamics.evaluate(
+            self.state, self.elevator_command, self.throttle_command
+        )
 
     def step(self, dt: float, elevator_command: float, throttle_command: float) -> list[str]:
         """Advance by `dt` [s] holding the commands; return notes for the log.
@@ -113,12 +115,12 @@ class Aircraft:
             notes,
         )
         throttle = self._checked("throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes)
-        new_state = self.dynamics.step(self.state, dt, elevator, throttle)
-        _, condition = self.dynamics.evaluate(new_state, elevator, throttle)
+        new_state = self.dynamics.step(self.state, dt, elevator, throttle, self._derivative)
+        derivative, condition = self.dynamics.evaluate(new_state, elevator, throttle)
         self._check_envelope(new_state, condition)
         self.state = new_state
         self.elevator_command, self.throttle_command = elevator, throttle
-        self.condition = condition
+        self._derivative, self.condition = derivative, condition
         return notes
 
     def _checked(self, name: str, value: float, accepted: tuple, limits: tuple, notes: list[str]) -> float:
@@ -195,4 +197,6 @@ class Aircraft:
         self.elevator_command = saved["elevator_command"]
         self.throttle_command = saved["throttle_command"]
         self._clip_reported = set(saved["clip_reported"])
-        self.condition = self.dynamics.evaluate(self.state, self.elevator_command, self.throttle_command)[1]
+        self._derivative, self.condition = self.dynamics.evaluate(
+            self.state, self.elevator_command, self.throttle_command
+        )

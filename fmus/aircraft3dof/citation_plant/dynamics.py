@@ -63,7 +63,7 @@ class Dynamics:
         self.data = data
         self.zero_fuel_mass = zero_fuel_mass
         self.fuel_burn = fuel_burn
-        self._terms = _terms_function(data, zero_fuel_mass, fuel_burn)
+        self._terms, self._actuator_rates = _terms_function(data, zero_fuel_mass, fuel_burn)
 
     def derivative(self, s, elevator_command: float, throttle_command: float) -> tuple:
         """State derivative at state `s` for commands within their limits."""
@@ -74,10 +74,13 @@ class Dynamics:
         derivative, terms = self._terms(s, elevator_command, throttle_command, True)
         return derivative, FlightCondition._make(terms)
 
-    def step(self, s, dt: float, elevator_command: float, throttle_command: float) -> list:
+    def step(self, s, dt: float, elevator_command: float, throttle_command: float, start_derivative=None) -> list:
         """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most 0.01 s.
 
         The commands are held over the step (zero-order hold) and must be within their limits.
+        `start_derivative`, the derivative at `s` for any commands (the caller evaluated it for the
+        outputs), spares the first stage's evaluation: only the actuator rates depend on the
+        commands, and they are recomputed.
         """
         n = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
         h = dt / n
@@ -86,8 +89,12 @@ class Dynamics:
         terms = self._terms
         de, dt_ = elevator_command, throttle_command
         s = list(s)
-        for _ in range(n):
-            k1 = terms(s, de, dt_, False)
+        for i in range(n):
+            if i == 0 and start_derivative is not None:
+                k1 = list(start_derivative)
+                k1[7], k1[8] = self._actuator_rates(s[7], s[8], de, dt_)
+            else:
+                k1 = terms(s, de, dt_, False)
             k2 = terms([a + half * b for a, b in zip(s, k1)], de, dt_, False)
             k3 = terms([a + half * b for a, b in zip(s, k2)], de, dt_, False)
             k4 = terms([a + h * b for a, b in zip(s, k3)], de, dt_, False)
@@ -111,6 +118,15 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
     cl_ad, cm_ad = data.cl_alpha_dot, data.cm_alpha_dot
     iyy0, diyy = data.iyy_empty, (data.iyy_full - data.iyy_empty) / data.max_fuel_mass
     tau_e, rate_e, tau_t = data.elevator_time_constant, data.elevator_rate_limit, data.engine_time_constant
+
+    def actuator_rates(elevator, power, elevator_command, throttle_command):
+        """Elevator servo (first order, rate limited) and engine spool lag."""
+        elevator_rate = (elevator_command - elevator) / tau_e
+        if elevator_rate > rate_e:
+            elevator_rate = rate_e
+        elif elevator_rate < -rate_e:
+            elevator_rate = -rate_e
+        return elevator_rate, (throttle_command - power) / tau_t
 
     def terms(s, elevator_command, throttle_command, with_condition):
         u, w, q, _x, z, theta, fuel, elevator, power = s
@@ -151,12 +167,7 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
         z_dot = -v * sin(gamma)
         flow = fuel_flow(thrust, power, mach, sound_speed) if fuel_burn else 0.0
 
-        elevator_rate = (elevator_command - elevator) / tau_e
-        if elevator_rate > rate_e:
-            elevator_rate = rate_e
-        elif elevator_rate < -rate_e:
-            elevator_rate = -rate_e
-        power_rate = (throttle_command - power) / tau_t
+        elevator_rate, power_rate = actuator_rates(elevator, power, elevator_command, throttle_command)
 
         derivative = (u_dot, w_dot, q_dot, x_dot, z_dot, q, -flow, elevator_rate, power_rate)
         if not with_condition:
@@ -164,4 +175,4 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
         condition = (-z, v, alpha, gamma, mach, (u * u_dot + w * w_dot) / v, -z_dot, thrust, t_max, drag, mass, flow)
         return derivative, condition
 
-    return terms
+    return terms, actuator_rates
