@@ -6,8 +6,9 @@
 
     python benchmarks/bench_cosimulation.py [--dist dist] [--seconds 200]
 
-Prints microseconds per 0.02 s step (median of three runs), the ratios to (a), and the real-time
-factor of (b).
+Prints microseconds per 0.02 s step, the ratios to (a), and the real-time factor of (b). Each
+figure is the slope between a run of `--seconds` / 5 and one of `--seconds` simulated (median of
+three pairs), so that the set-up (unzipping, instantiating, trimming) is not counted per step.
 """
 
 from __future__ import annotations
@@ -28,7 +29,16 @@ from tecs_cosim.runner import Runner
 DT = 0.02
 
 
-def direct(seconds: float) -> float:
+def per_step(make_run, seconds: float) -> float:
+    """Per-step cost [us] from the slope between a short and a long run."""
+    short, long = seconds / 5.0, seconds
+    n_short, n_long = round(short / DT), round(long / DT)
+    t_short = median_us_per_step(make_run(short), repeats=3) * n_short
+    t_long = median_us_per_step(make_run(long), repeats=3) * n_long
+    return (t_long - t_short) / (n_long - n_short)
+
+
+def direct(seconds: float):
     def run():
         aircraft = Aircraft()
         autopilot = Autopilot(GainSchedule.load(SCHEDULE_PATH), TecsGains(), Limits())
@@ -43,23 +53,23 @@ def direct(seconds: float) -> float:
             aircraft.step(DT, c.elevator, c.throttle)
         return n
 
-    return median_us_per_step(run, repeats=3)
+    return run
 
 
-def runner(ssp: Path, seconds: float) -> float:
+def runner(ssp: Path, seconds: float):
     def run():
         result = Runner(ssp).run(seconds, DT)
         return len(result.values) - 1
 
-    return median_us_per_step(run, repeats=3)
+    return run
 
 
-def fmpy_ssp(ssp: Path, seconds: float) -> float:
+def fmpy_ssp(ssp: Path, seconds: float):
     def run():
         rows = simulate_ssp(str(ssp), stop_time=seconds, step_size=DT)
         return len(rows)
 
-    return median_us_per_step(run, repeats=3)
+    return run
 
 
 def main() -> None:
@@ -69,13 +79,13 @@ def main() -> None:
     args = parser.parse_args()
     ssp = args.dist / "airspeed-step.ssp"
     print(f"machine: {platform.machine()}, Python {platform.python_version()}; {args.seconds:g} s simulated per run")
-    a = direct(args.seconds)
+    a = per_step(direct, args.seconds)
     print(f"(a) packages directly, one loop:  {a:7.1f} us per step")
     if not ssp.exists():
         print(f"{ssp} not found: build it with `python build_fmus.py`")
         return
-    b = runner(ssp, args.seconds)
-    c = fmpy_ssp(ssp, args.seconds)
+    b = per_step(lambda seconds: runner(ssp, seconds), args.seconds)
+    c = per_step(lambda seconds: fmpy_ssp(ssp, seconds), args.seconds)
     print(
         f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b / a:4.2f} x (a), {DT * 1e6 / b:5.0f} x real time"
     )

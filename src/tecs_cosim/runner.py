@@ -166,40 +166,46 @@ class _Component:
         else:
             raise RunError(f"{self.name}.{name}: type {v.type} is not supported")
 
-    def prepare(self, positions: dict[tuple[str, str], tuple[int, int]]) -> None:
-        """Allocate the arrays of the batched calls; positions: (component, output) -> (slot, index)."""
+    def prepare(self, latest: np.ndarray, offset: int, sources: list[int]) -> None:
+        """Allocate the batched calls' arrays. The Real outputs are read straight into `latest`
+        (all components' outputs side by side) at `offset`; `sources` are the indices in `latest`
+        of the outputs wired to this component's inputs."""
         dll, self._c = self.slave.dll, self.slave.component
         self._get_real, self._get_int, self._get_bool = dll.fmi2GetReal, dll.fmi2GetInteger, dll.fmi2GetBoolean
         self._set_real, self._do_step = dll.fmi2SetReal, dll.fmi2DoStep
         n, ni, nb = len(self.reals), len(self.integers), len(self.booleans)
+        self._n = n
         self._out_vr = (fmi2ValueReference * n)(*[v.valueReference for v in self.reals])
-        self._out = (fmi2Real * n)()
+        self._out = (fmi2Real * n).from_buffer(latest, offset * latest.itemsize)
         self._int_vr = (fmi2ValueReference * ni)(*[v.valueReference for v in self.integers])
         self._int = (fmi2Integer * ni)()
+        self._int_view = latest[offset + n : offset + n + ni]
         self._bool_vr = (fmi2ValueReference * nb)(*[v.valueReference for v in self.booleans])
         self._bool = (fmi2Boolean * nb)()
+        self._bool_view = latest[offset + n + ni : offset + n + ni + nb]
         self._in_vr = (fmi2ValueReference * len(self.inputs))(*[v.valueReference for v, _, _ in self.inputs])
         self._in = (fmi2Real * len(self.inputs))()
-        self._sources = [positions[(src, var)] for _, src, var in self.inputs]
+        self._in_view = np.frombuffer(self._in, dtype=np.float64)
+        self._sources = np.array(sources, dtype=np.intp)
+        self._latest = latest
 
     def _check(self, function: str, status: int) -> None:
         if status > fmi2Warning:
             raise FMICallException(function=function, status=status)
 
-    def read_outputs(self) -> list[float]:
-        self._check("fmi2GetReal", self._get_real(self._c, self._out_vr, len(self._out), self._out))
-        values = list(self._out)
+    def read_outputs(self) -> None:
+        """Read every output into the shared row of latest values."""
+        self._check("fmi2GetReal", self._get_real(self._c, self._out_vr, self._n, self._out))
         if self.integers:
             self._check("fmi2GetInteger", self._get_int(self._c, self._int_vr, len(self._int), self._int))
-            values += map(float, self._int)
+            self._int_view[:] = self._int
         if self.booleans:
             self._check("fmi2GetBoolean", self._get_bool(self._c, self._bool_vr, len(self._bool), self._bool))
-            values += (1.0 if b else 0.0 for b in self._bool)
-        return values
+            self._bool_view[:] = np.frombuffer(self._bool, dtype=np.int32) != 0
 
-    def write_inputs(self, latest: list[list[float]]) -> None:
-        if self._sources:
-            self._in[:] = [latest[slot][index] for slot, index in self._sources]
+    def write_inputs(self) -> None:
+        if len(self._sources):
+            np.take(self._latest, self._sources, out=self._in_view)
             self._check("fmi2SetReal", self._set_real(self._c, self._in_vr, len(self._in), self._in))
 
     def do_step(self, t: float, step: float) -> None:
@@ -299,36 +305,43 @@ class Runner:
             end = components[ec]
             end.inputs.append((end.variables[ev], sc, sv))
         ordered = [components[name] for name in self.order]
-        positions = {(c.name, n): (slot, k) for slot, c in enumerate(ordered) for k, n in enumerate(c.output_names)}
+        offsets, total = {}, 0
         for c in ordered:
-            c.prepare(positions)
+            offsets[c.name] = total
+            total += len(c.output_names)
+        index = {(c.name, n): offsets[c.name] + k for c in ordered for k, n in enumerate(c.output_names)}
+        latest = np.zeros(total)
+        for c in ordered:
+            c.prepare(latest, offsets[c.name], [index[(src, var)] for _, src, var in c.inputs])
             c.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
         for (component, variable), value in self.parameters.items():
             components[component].set_value(variable, value)
         for c in ordered:
             c.slave.enterInitializationMode()
-        latest = [c.read_outputs() for c in ordered]
+        for c in ordered:
+            c.read_outputs()
         for _ in ordered:
-            for slot, c in enumerate(ordered):
-                c.write_inputs(latest)
-                latest[slot] = c.read_outputs()
-        for slot, c in enumerate(ordered):
+            for c in ordered:
+                c.write_inputs()
+                c.read_outputs()
+        for c in ordered:
             c.slave.exitInitializationMode()
-            latest[slot] = c.read_outputs()
+            c.read_outputs()
 
         names = ["time"] + [f"{c.name}.{n}" for c in ordered for n in c.output_names]
         n_steps = int(math.floor(stop_time / step + 1e-9))
         rows = np.empty((n_steps + 1, len(names)))
-        rows[0] = [0.0, *(x for values in latest for x in values)]
+        rows[0, 0] = 0.0
+        rows[0, 1:] = latest
         done = 0
         error = ""
         for i in range(n_steps):
             t = i * step
             try:
-                for slot, c in enumerate(ordered):
-                    c.write_inputs(latest)
+                for c in ordered:
+                    c.write_inputs()
                     c.do_step(t, step)
-                    latest[slot] = c.read_outputs()
+                    c.read_outputs()
             except FMICallException as failure:
                 messages = [m for comp in ordered for m in comp.log if not m.startswith("[OK]")]
                 detail = "\n".join(messages[-5:])
@@ -336,10 +349,7 @@ class Runner:
                 break
             row = rows[i + 1]
             row[0] = (i + 1) * step
-            k = 1
-            for values in latest:
-                row[k : k + len(values)] = values
-                k += len(values)
+            row[1:] = latest
             done = i + 1
             if progress is not None:
                 progress(done, n_steps)
