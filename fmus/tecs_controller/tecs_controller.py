@@ -9,13 +9,13 @@ its commands until it has one.
 from dataclasses import fields
 from pathlib import Path
 
-from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_autopilot import Autopilot, Commands, GainSchedule, Limits, Measurement, Setpoint, TecsGains
 from tecs_controller_interface import VARIABLES, InterfaceSlave
 
 _GAIN_FIELDS = [f.name for f in fields(TecsGains)]
 _LIMIT_FIELDS = [f.name for f in fields(Limits)]
 _MEASURED = Measurement._fields
-_COMMANDS = {  # output name: Commands field
+_COMMANDS = {  # output name: Commands field, in the order of the Commands fields
     "elevator_command": "elevator",
     "throttle_command": "throttle",
     "flight_path_angle_command": "flight_path_angle",
@@ -29,6 +29,7 @@ _COMMANDS = {  # output name: Commands field
     "thrust_limited": "thrust_limited",
     "holding": "holding",
 }
+assert list(_COMMANDS.values()) == list(Commands._fields), "outputs must follow the Commands fields"
 
 
 class TecsController(InterfaceSlave):
@@ -56,21 +57,23 @@ class TecsController(InterfaceSlave):
 
     def _measurement(self) -> Measurement:
         values = self.values
-        return Measurement._make([float(values[name]) for name in _MEASURED])
+        return Measurement._make([values[name] for name in _MEASURED])  # Reals from fmi2SetReal
 
     def _publish(self) -> None:
-        last = self.autopilot.last
-        self.outputs = {name: getattr(last, field) for name, field in _COMMANDS.items()}
+        self.outputs = dict(zip(_COMMANDS, self.autopilot.last))
 
     def advance(self, current_time: float, step_size: float) -> list:
         p = self.values
         measurement = self._measurement()
-        problem = measurement.problem()
-        self.autopilot.update(
-            step_size, Setpoint(float(p["altitude_setpoint"]), float(p["airspeed_setpoint"])), measurement
-        )
+        was_holding = self.autopilot.last.holding
+        self.autopilot.update(step_size, Setpoint(p["altitude_setpoint"], p["airspeed_setpoint"]), measurement)
         self._publish()
-        return [f"commands held: {problem}"] if problem and self.autopilot.engaged else []
+        holding = self.autopilot.last.holding
+        if holding == was_holding:
+            return []
+        if holding:
+            return [f"commands held: {measurement.problem()}"]
+        return ["valid measurement: the autopilot flies"]
 
     def model_state(self) -> dict:
         return self.autopilot.get_state()

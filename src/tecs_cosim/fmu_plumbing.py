@@ -44,6 +44,9 @@ class InterfaceSlave(Fmi2Slave):
             for var in self.vars.values()
         ]
         self._inputs = {v["name"] for v in self.variables if v["causality"] == "input"}
+        outputs = [var for var in self.vars.values() if var.causality == Fmi2Causality.output]
+        self._integer_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Integer)}
+        self._boolean_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Boolean)}
 
     def _register(self, v: dict) -> None:
         name = v["name"]
@@ -85,6 +88,20 @@ class InterfaceSlave(Fmi2Slave):
                 raise TypeError(f"Variable with valueReference={vr} is not of type Real!")
             result.append(float(outputs[entry[1]] if entry[0] else values[entry[1]]))
         return result
+
+    def get_integer(self, vrs):
+        names = self._integer_outputs
+        if not all(vr in names for vr in vrs):
+            return super().get_integer(vrs)  # parameters, or the generic path's error
+        outputs = self.outputs
+        return [int(outputs[names[vr]]) for vr in vrs]
+
+    def get_boolean(self, vrs):
+        names = self._boolean_outputs
+        if not all(vr in names for vr in vrs):
+            return super().get_boolean(vrs)
+        outputs = self.outputs
+        return [bool(outputs[names[vr]]) for vr in vrs]
 
     def set_real(self, vrs, values):
         reals, inputs = self._reals, self._inputs
