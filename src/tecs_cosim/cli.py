@@ -248,7 +248,7 @@ def list_scenarios(args: argparse.Namespace) -> int:
     from .scenarios import SCENARIOS
 
     for s in SCENARIOS.values():
-        print(f"{s.name:<14} {s.stop_time:6.0f} s  {s.description}")
+        print(f"{s.name:<14} {s.stop_time:6.0f} s  {s.figure:<13} {s.description}")
     return 0
 
 

@@ -210,14 +210,13 @@ def closed_inner_loops(system: control.StateSpace, gains: dict, omega: float) ->
     return g[[_I["flight_path_angle"], _I["true_airspeed"]]] @ u
 
 
-def pitch_normalization(system: control.StateSpace, gains: dict, weight: float | None = None) -> float:
+def pitch_normalization(system: control.StateSpace, gains: dict) -> float:
     """|E_dot per T_c/W| / |(gamma - V_dot/g) per theta_c| at the TECS frequency (with gains)."""
     jw = 1j * TECS_FREQUENCY
     response = closed_inner_loops(system, gains, TECS_FREQUENCY)
     gamma, speed = response
     accel = jw * speed / G0
-    mass = weight if weight is not None else REFERENCE_MASS * G0
-    energy_per_thrust = abs((gamma[1] + accel[1]) * mass)  # per unit of T_c / W
+    energy_per_thrust = abs((gamma[1] + accel[1]) * REFERENCE_MASS * G0)  # per unit of T_c / W
     distribution_per_pitch = abs(gamma[0] - accel[0])
     return float(energy_per_thrust / distribution_per_pitch)
 

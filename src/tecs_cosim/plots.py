@@ -11,6 +11,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+def _finish(fig, path: Path, title: str, dpi: int = 110, xlabel_axes=()) -> None:
+    """Label the bottom axes with time, title the figure, write it and free it."""
+    for ax in xlabel_axes:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def plot_plant_run(result, path: Path, title: str) -> None:
     """Altitude, airspeed, angles, thrust and controls of a single-plant run."""
     t = result["time"]
@@ -28,12 +38,7 @@ def plot_plant_run(result, path: Path, title: str) -> None:
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         ax.ticklabel_format(useOffset=False, axis="y")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, title, xlabel_axes=axes[-1])
 
 
 def _shade(ax, t, mask, color, label):
@@ -77,12 +82,7 @@ def plot_step(result, path: Path, title: str) -> None:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
         ax.ticklabel_format(useOffset=False, axis="y")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, title, xlabel_axes=axes[-1])
 
 
 def plot_climb(result, envelope: dict, path: Path, title: str) -> None:
@@ -114,10 +114,7 @@ def plot_climb(result, envelope: dict, path: Path, title: str) -> None:
     ax_e.set_title("energy states (Fig. 6)")
     ax_e.legend(loc="center right", fontsize=8)
     ax_e.grid(True, alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, title)
 
 
 def plot_resilience(result, path: Path, title: str) -> None:
@@ -147,10 +144,7 @@ def plot_resilience(result, path: Path, title: str) -> None:
         ax.legend(loc="best", fontsize=8)
         ax.ticklabel_format(useOffset=False, axis="y")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path, title)
 
 
 def plot_generic(result, path: Path, title: str, most: int = 12) -> None:
@@ -164,7 +158,4 @@ def plot_generic(result, path: Path, title: str, most: int = 12) -> None:
         ax.grid(True, alpha=0.3)
     for ax in axes.flat[len(names) :]:
         ax.set_visible(False)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, path, title, dpi=100)

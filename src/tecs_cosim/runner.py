@@ -76,9 +76,6 @@ class Result:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
 
-    def has(self, name: str) -> bool:
-        return name in self.names
-
 
 def _ssd_connectors(ssp: Path) -> dict[tuple[str, str], Connector]:
     """Connectors of the system's components with their declared units (fmpy's parser drops them)."""

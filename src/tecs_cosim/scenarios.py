@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -59,7 +59,6 @@ class Scenario:
     parameters: dict  # "component.variable" -> value
     requirements: Callable  # (Result) -> list[Requirement]
     figure: str  # which of the paper's figures the plot reproduces
-    extra: dict = field(default_factory=dict)
 
 
 def settling_time(t: np.ndarray, y: np.ndarray, target: float, band: float, start: float) -> float:
