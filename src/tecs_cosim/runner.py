@@ -176,9 +176,11 @@ class _Component:
         self._out = (fmi2Real * n).from_buffer(latest, offset * latest.itemsize)
         self._int_vr = (fmi2ValueReference * ni)(*[v.valueReference for v in self.integers])
         self._int = (fmi2Integer * ni)()
+        self._int_np = np.frombuffer(self._int, dtype=np.int32)
         self._int_view = latest[offset + n : offset + n + ni]
         self._bool_vr = (fmi2ValueReference * nb)(*[v.valueReference for v in self.booleans])
-        self._bool = (fmi2Boolean * nb)()
+        self._bool = (fmi2Boolean * nb)()  # recorded as the FMU gives them: fmi2True is 1, fmi2False 0
+        self._bool_np = np.frombuffer(self._bool, dtype=np.int32)
         self._bool_view = latest[offset + n + ni : offset + n + ni + nb]
         self._in_vr = (fmi2ValueReference * len(self.inputs))(*[v.valueReference for v, _, _ in self.inputs])
         self._in = (fmi2Real * len(self.inputs))()
@@ -195,10 +197,10 @@ class _Component:
         self._check("fmi2GetReal", self._get_real(self._c, self._out_vr, self._n, self._out))
         if self.integers:
             self._check("fmi2GetInteger", self._get_int(self._c, self._int_vr, len(self._int), self._int))
-            self._int_view[:] = self._int
+            self._int_view[:] = self._int_np
         if self.booleans:
             self._check("fmi2GetBoolean", self._get_bool(self._c, self._bool_vr, len(self._bool), self._bool))
-            self._bool_view[:] = np.frombuffer(self._bool, dtype=np.int32) != 0
+            self._bool_view[:] = self._bool_np
 
     def write_inputs(self) -> None:
         if len(self._sources):
