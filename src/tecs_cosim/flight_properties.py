@@ -1,0 +1,181 @@
+"""Hostile-setpoint flights and the properties every one of them must keep (issue 6).
+
+A `FlightCase` is a start point of the envelope (altitude, airspeed, mass, fuel burn on or off)
+and a setpoint program for each channel (up to SETPOINT_SEGMENTS timed steps and ramps, which may
+lie far outside the envelope). `fly` co-simulates it through the runner on an SSP package;
+`violations` lists what the flight broke, each with its measured value:
+
+- no FMU error and no NaN in any output;
+- no stall: angle of attack below that of maximum lift at the Mach number, and airspeed above the protection
+  limit, V / V_s(1 g) >= stall margin - STALL_TOLERANCE;
+- Mach never above M_MO + MACH_TOLERANCE;
+- throttle and elevator (commands and actual positions) within their limits;
+- a reachable final setpoint is reached: when the final altitude setpoint (above the setpoint
+  floor) can be flown level at the final airspeed command with at least REACH_CLIMB_MARGIN of
+  climb rate to spare, and the flight leaves enough time after the last setpoint change, the
+  aircraft ends within REACH_ALTITUDE and REACH_AIRSPEED of them.
+
+The random generation of cases (hypothesis strategies) is in the tests (`tests/property`); this
+module has no test dependency, so a regression case replays anywhere.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from citation_plant import CITATION_II
+from citation_plant.aerodynamics import max_lift
+from citation_plant.performance import climb_rate, stall_speed
+from tecs_autopilot import Limits
+
+from .contract import SETPOINT_SEGMENTS
+from .runner import Result, Runner
+
+STALL_TOLERANCE = 0.05  # below the 1.3 V_s protection: the scenarios' bound [1]
+MACH_TOLERANCE = 0.01  # above M_MO [1]
+REACH_ALTITUDE = 5.0  # [m]
+REACH_AIRSPEED = 0.5  # [m/s]
+REACH_CLIMB_MARGIN = 1.5  # climb rate left at full thrust for a setpoint to count as reachable [m/s]
+SETTLE_TIME = 250.0  # time a reachable setpoint is given, plus the climb or descent at the rates below [s]
+SLOWEST_CLIMB = 2.0  # [m/s]
+SLOWEST_DESCENT = 8.0  # [m/s]
+SLOWEST_ACCELERATION = 0.1  # [m/s2]
+
+Segment = tuple[float, float, float]  # start [s], target, ramp duration [s]
+
+_MACHS = np.linspace(0.0, 0.75, 16)  # beyond M_MO + 0.03 the last value holds
+_STALL_ALPHAS = np.array([max_lift(CITATION_II, x)[0] for x in _MACHS])  # alpha of maximum lift [rad]
+
+
+@dataclass(frozen=True)
+class FlightCase:
+    altitude: float  # trim altitude [m]
+    airspeed: float  # trim true airspeed [m/s]
+    mass: float  # [kg]
+    fuel_burn: bool
+    altitude_program: tuple[Segment, ...] = ()
+    airspeed_program: tuple[Segment, ...] = ()
+    stop_time: float = 300.0  # [s]
+    label: str = field(default="", compare=False)  # what kind of case (for statistics)
+
+    def __post_init__(self):
+        for program in (self.altitude_program, self.airspeed_program):
+            if len(program) > SETPOINT_SEGMENTS:
+                raise ValueError(f"at most {SETPOINT_SEGMENTS} segments per channel, not {len(program)}")
+
+    def overrides(self) -> dict[str, float | bool]:
+        """The runner's `--set` values of this case (every setpoint segment, used or not)."""
+        values: dict[str, float | bool] = {
+            "aircraft.initial_altitude": self.altitude,
+            "aircraft.initial_airspeed": self.airspeed,
+            "aircraft.initial_mass": self.mass,
+            "aircraft.initial_flight_path_angle": 0.0,
+            "aircraft.fuel_burn": self.fuel_burn,
+            "setpoints.altitude_initial": self.altitude,
+            "setpoints.airspeed_initial": self.airspeed,
+            "setpoints.climb_mode": False,
+        }
+        for channel, program in (("altitude", self.altitude_program), ("airspeed", self.airspeed_program)):
+            for k in range(1, SETPOINT_SEGMENTS + 1):
+                time, value, ramp = program[k - 1] if k <= len(program) else (-1.0, 0.0, 0.0)
+                values |= {
+                    f"setpoints.{channel}_time_{k}": time,
+                    f"setpoints.{channel}_value_{k}": value,
+                    f"setpoints.{channel}_ramp_{k}": ramp,
+                }
+        return values
+
+    def last_change(self) -> float:
+        """When the last setpoint segment ends [s] (0 if there is none)."""
+        ends = [t + r for t, _, r in (*self.altitude_program, *self.airspeed_program) if t >= 0.0]
+        return max(ends, default=0.0)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), indent=2)
+
+    @classmethod
+    def from_json(cls, text: str) -> FlightCase:
+        d = json.loads(text)
+        d["altitude_program"] = tuple(tuple(s) for s in d["altitude_program"])
+        d["airspeed_program"] = tuple(tuple(s) for s in d["airspeed_program"])
+        return cls(**d)
+
+
+def fly(case: FlightCase, ssp: Path, step: float = 0.02) -> Result:
+    """Co-simulate the case through the runner on an SSP package of the system."""
+    return Runner(ssp, case.overrides()).run(case.stop_time, step)
+
+
+def _final_setpoints(case: FlightCase, result: Result) -> tuple[float, float]:
+    """The altitude setpoint the autopilot flies at the end (after its floor) and its final
+    airspeed command (the airspeed setpoint within the protected range)."""
+    altitude = max(float(result["setpoints.altitude_setpoint"][-1]), Limits().min_altitude)
+    return altitude, float(result["autopilot.airspeed_command"][-1])
+
+
+def reach_time(case: FlightCase, result: Result) -> float:
+    """Time the flight needs after its last setpoint change to reach its final setpoints [s]."""
+    t = result["time"]
+    i = min(int(np.searchsorted(t, case.last_change())), len(t) - 1)
+    altitude, airspeed = _final_setpoints(case, result)
+    dh = altitude - float(result["aircraft.altitude"][i])
+    dv = abs(airspeed - float(result["aircraft.true_airspeed"][i]))
+    return SETTLE_TIME + (dh / SLOWEST_CLIMB if dh > 0.0 else -dh / SLOWEST_DESCENT) + dv / SLOWEST_ACCELERATION
+
+
+def reachable(case: FlightCase, result: Result) -> bool:
+    """Whether the final setpoints are reachable and the flight left time to reach them."""
+    altitude, airspeed = _final_setpoints(case, result)
+    mass = float(result["aircraft.mass"][-1])
+    if case.stop_time - case.last_change() < reach_time(case, result):
+        return False
+    return climb_rate(CITATION_II, altitude, airspeed, mass) >= REACH_CLIMB_MARGIN
+
+
+def violations(case: FlightCase, result: Result) -> list[str]:
+    """What the flight broke ([] if nothing), each with its measured value."""
+    found = []
+    if not result.complete:
+        found.append(f"the run stopped: {result.error}")
+    if not np.all(np.isfinite(result.values)):
+        bad = sorted({result.names[j] for j in np.nonzero(~np.isfinite(result.values))[1]})
+        found.append(f"non-finite values in {', '.join(bad)}")
+        return found
+    limits, data = Limits(), CITATION_II
+    t, h, v, m = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+    alpha, mach = result["aircraft.angle_of_attack"], result["aircraft.mach"]
+    margin = alpha - np.interp(mach, _MACHS, _STALL_ALPHAS)
+    if margin.max() >= 0.0:
+        i = int(margin.argmax())
+        found.append(f"stall: alpha {math.degrees(alpha[i]):.2f} deg at Mach {mach[i]:.3f}, t = {t[i]:g} s")
+    every = max(1, len(h) // 2000)
+    ratios = [(v[i] / stall_speed(data, h[i], m[i]), i) for i in range(0, len(h), every)]
+    ratio, i = min(ratios)
+    if ratio < limits.stall_margin - STALL_TOLERANCE:
+        found.append(f"airspeed {v[i]:.1f} m/s = {ratio:.3f} V_s(1 g) at t = {t[i]:g} s, h = {h[i]:.0f} m")
+    if mach.max() > limits.max_operating_mach + MACH_TOLERANCE:
+        i = int(mach.argmax())
+        found.append(f"Mach {mach[i]:.4f} above M_MO at t = {t[i]:g} s")
+    bounds = {
+        "throttle": (0.0, 1.0),
+        "elevator": (limits.elevator_min, limits.elevator_max),
+    }
+    for name, (lo, hi) in bounds.items():
+        for column in (f"aircraft.{name}", f"autopilot.{name}_command"):
+            x = result[column]
+            if x.min() < lo - 1e-12 or x.max() > hi + 1e-12:
+                found.append(f"{column} left [{lo:g}, {hi:g}]: [{x.min():.6g}, {x.max():.6g}]")
+    if result.complete and reachable(case, result):
+        altitude, airspeed = _final_setpoints(case, result)
+        dh, dv = abs(h[-1] - altitude), abs(v[-1] - airspeed)
+        if dh > REACH_ALTITUDE or dv > REACH_AIRSPEED:
+            found.append(
+                f"reachable setpoint not reached: altitude {h[-1]:.1f} m for {altitude:.1f} m, "
+                f"airspeed {v[-1]:.2f} m/s for {airspeed:.2f} m/s at t = {t[-1]:g} s"
+            )
+    return found

@@ -1,0 +1,33 @@
+"""Hypothesis profiles of the flight campaigns and the campaign's tally.
+
+    python -m pytest tests/property                              # short campaign (CI, fixed cases)
+    python -m pytest tests/property --hypothesis-profile=long    # long campaign, new random cases
+
+The long campaign prints how many cases it flew and how many passed.
+"""
+
+from collections import Counter
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+_COMMON = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow, HealthCheck.filter_too_much]}
+settings.register_profile("ci", max_examples=8, derandomize=True, print_blob=True, **_COMMON)
+settings.register_profile("long", max_examples=400, print_blob=True, **_COMMON)
+settings.load_profile("ci")
+
+TALLY: Counter = Counter()
+
+
+@pytest.fixture(scope="session")
+def tally() -> Counter:
+    return TALLY
+
+
+def pytest_terminal_summary(terminalreporter):
+    if TALLY["flown"]:
+        kinds = ", ".join(f"{k[5:]}: {n}" for k, n in sorted(TALLY.items()) if k.startswith("kind "))
+        terminalreporter.write_line(
+            f"flight campaign: {TALLY['flown']} cases flown, {TALLY['passed']} passed, "
+            f"{TALLY['reach checked']} with a reachable final setpoint checked ({kinds})"
+        )

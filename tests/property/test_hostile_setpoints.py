@@ -1,0 +1,51 @@
+"""Property-based flight campaigns (issue 6): random setpoint programs, in and far outside the
+envelope, from random start points and masses, flown in co-simulation through the runner. Every
+flight keeps the properties of `tecs_cosim.flight_properties`.
+
+A failing case is shrunk by hypothesis and written to `regressions/new-case.json`; rename it and
+it is replayed by `test_regression` from then on.
+"""
+
+from pathlib import Path
+
+import pytest
+from hypothesis import event, given
+from strategies import flight_cases
+
+from tecs_cosim.flight_properties import FlightCase, fly, reachable, violations
+
+REGRESSIONS = Path(__file__).parent / "regressions"
+
+
+@pytest.fixture(scope="session")
+def ssp(fmu_dir) -> Path:
+    return fmu_dir / "airspeed-step.ssp"
+
+
+def _check(case: FlightCase, ssp: Path) -> list[str]:
+    result = fly(case, ssp)
+    problems = violations(case, result)
+    return problems, result
+
+
+@given(case=flight_cases())
+def test_hostile_setpoints(case, ssp, tally):
+    problems, result = _check(case, ssp)
+    checked = result.complete and reachable(case, result)
+    event(f"{case.label}, reachable final setpoint {'checked' if checked else 'not checked'}")
+    tally["flown"] += 1
+    tally[f"kind {case.label}"] += 1
+    tally["reach checked"] += checked
+    if problems:
+        # hypothesis replays the shrunk case last: this file ends up holding it
+        (REGRESSIONS / "new-case.json").write_text(case.to_json() + "\n")
+    else:
+        tally["passed"] += 1
+    assert not problems, "\n".join(problems) + f"\n{case.to_json()}"
+
+
+@pytest.mark.parametrize("path", sorted(REGRESSIONS.glob("*.json")), ids=lambda p: p.stem)
+def test_regression(path, ssp):
+    case = FlightCase.from_json(path.read_text())
+    problems, _ = _check(case, ssp)
+    assert not problems, "\n".join(problems)
