@@ -1,4 +1,12 @@
-"""Command-line interface: `tecs-cosim <command>`; `tecs-cosim --help` lists the commands."""
+"""Command-line interface: `tecs-cosim <command>`; `tecs-cosim --help` lists the commands.
+
+Exit codes: 0 done (and every requirement passed); 1 a run that failed (a requirement failed, or
+an FMU stopped the run: its results so far are kept, marked incomplete); 2 bad input, nothing
+simulated (a bad package or option, an unwritable output folder, FMUs that refuse to initialize);
+3 an unexpected error, a bug: one line, the traceback with --debug; 130 interrupted (Ctrl-C; what
+was simulated is kept, marked incomplete). Expected errors are one line on stderr (a run stopped by
+an FMU adds the FMU's log lines), never a traceback.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +15,8 @@ import csv
 import math
 import os
 import sys
+import tempfile
+import traceback
 from pathlib import Path
 
 from .climb_design import CLIMB_TABLE_PATH
@@ -15,24 +25,55 @@ from .plots import plot_plant_run
 from .single_fmu import simulate
 
 DEFAULT_DIST = Path("dist")
+EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG, EXIT_INTERRUPTED = 1, 2, 3, 130
+
+
+class UsageError(Exception):
+    """Bad input on the command line (a name, a path, an output folder): exit code 2."""
 
 
 def _parse_assignment(text: str) -> tuple[str, float | bool]:
     name, sep, value = text.partition("=")
-    if not sep:
+    if not sep or not name.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    value = value.strip()
     if value.lower() in ("true", "false"):
         return name.strip(), value.lower() == "true"
     try:
-        return name.strip(), float(value)
+        number = float(value)
     except ValueError as error:
         raise argparse.ArgumentTypeError(f"{text!r}: value is not a number or true/false") from error
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"{text!r}: value is not a finite number")
+    return name.strip(), number
 
 
 def _add_set_option(parser: argparse.ArgumentParser, metavar: str, help_text: str) -> None:
     parser.add_argument(
         "--set", type=_parse_assignment, action="append", metavar=metavar, help=f"{help_text} (repeatable)"
     )
+
+
+def writable_folder(folder: Path) -> None:
+    """Create an output folder if need be and make sure a file can be written in it, before any
+    simulation; UsageError naming the folder otherwise."""
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"--out {folder}: it is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        raise UsageError(f"--out {folder}: cannot write there ({error.strerror or error})") from error
+
+
+def writable_files(*paths: Path) -> None:
+    """Output files that exist must be files that can be overwritten; UsageError naming one otherwise."""
+    for path in paths:
+        if path.is_dir():
+            raise UsageError(f"{path}: a folder is in the way of this output file")
+        if path.exists() and not os.access(path, os.W_OK):
+            raise UsageError(f"{path}: cannot overwrite this output file (permission denied)")
 
 
 def write_csv(result, path: Path) -> None:
@@ -50,13 +91,14 @@ def fly_trim(args: argparse.Namespace) -> int:
         print(f"error: {fmu} not found; build it with `python build_fmus.py`", file=sys.stderr)
         return 2
     start_values = dict(args.set or [])
+    csv_path, png_path = args.out / "fly-trim.csv", args.out / "fly-trim.png"
+    writable_folder(args.out)
+    writable_files(csv_path, png_path)
     try:
         result = simulate(fmu, args.stop_time, args.step, start_values)
     except (RuntimeError, KeyError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
-    args.out.mkdir(parents=True, exist_ok=True)
-    csv_path, png_path = args.out / "fly-trim.csv", args.out / "fly-trim.png"
     write_csv(result, csv_path)
     plot_plant_run(result, png_path, f"Aircraft3DoF at its trim, inputs held ({fmu.name})")
     h, v = result["altitude"], result["true_airspeed"]
@@ -120,11 +162,13 @@ def _target(text: str, dist: Path) -> tuple[str, Path, object]:
     from .scenarios import SCENARIOS
 
     if text in SCENARIOS:
+        if not (dist / f"{text}.ssp").exists():
+            raise UsageError(f"{dist / f'{text}.ssp'} not found; build the packages with `python build_fmus.py`")
         return text, dist / f"{text}.ssp", SCENARIOS[text]
     path = Path(text)
     if path.suffix == ".ssp" or path.exists():
         return path.stem, path, SCENARIOS.get(path.stem) if path.stem in SCENARIOS else None
-    raise SystemExit(f"error: {text!r} is neither a scenario ({', '.join(SCENARIOS)}) nor an .ssp file")
+    raise UsageError(f"{text!r} is neither a scenario ({', '.join(SCENARIOS)}) nor an .ssp file")
 
 
 def _plot(name: str, scenario, result, path: Path) -> None:
@@ -143,20 +187,38 @@ def _plot(name: str, scenario, result, path: Path) -> None:
         plots.plot_resilience(result, path, f"{scenario.name}: {scenario.description}")
 
 
-def run_one(name: str, ssp: Path, scenario, args: argparse.Namespace) -> tuple[bool, list]:
-    """Run one SSP; write <out>/<name>.csv, .json and .png; return (passed, requirements)."""
+def output_paths(out: Path, name: str) -> dict[str, Path]:
+    """The files of one run: the CSV of a complete run, the CSV of an incomplete one, JSON, plot."""
+    return {
+        "csv": out / f"{name}.csv",
+        "incomplete_csv": out / f"{name}.incomplete.csv",
+        "json": out / f"{name}.json",
+        "png": out / f"{name}.png",
+    }
+
+
+def run_one(name: str, ssp: Path, scenario, args: argparse.Namespace) -> tuple[int, list]:
+    """Run one SSP; write its results (see `output_paths`); return (exit code, requirements).
+
+    A complete run writes <name>.csv, an incomplete one (stopped by an FMU, or interrupted)
+    <name>.incomplete.csv; the other one, left by an earlier run, is removed so that the folder
+    never holds a CSV that the JSON does not describe."""
     import json
 
     from tqdm import tqdm
 
     from .runner import RunError, Runner
 
-    stop_time = args.stop_time or (scenario.stop_time if scenario else None)
+    paths = output_paths(args.out, name)
+    writable_files(*paths.values())
+    stop_time = args.stop_time if args.stop_time is not None else (scenario.stop_time if scenario else None)
     if stop_time is None:
         stop_time = _default_stop_time(ssp)
+    bar = None
     try:
         runner = Runner(ssp, dict(args.set or []))
-        bar = tqdm(total=int(stop_time / args.step), desc=name, unit="step", leave=False, disable=None, mininterval=0.5)
+        total = int(stop_time / args.step) if args.step > 0 and math.isfinite(stop_time / args.step) else 0
+        bar = tqdm(total=total, desc=name, unit="step", leave=False, disable=None, mininterval=0.5)
 
         def progress(done, total):
             if done % 500 == 0 or done == total:
@@ -164,13 +226,19 @@ def run_one(name: str, ssp: Path, scenario, args: argparse.Namespace) -> tuple[b
                 bar.refresh()
 
         result = runner.run(stop_time, args.step, progress)
-        bar.close()
     except RunError as error:
-        print(f"error: {name}: {error}", file=sys.stderr)
-        return False, []
+        if getattr(args, "debug", False):
+            traceback.print_exc()
+        _print_error(f"{name}: {error}")
+        return EXIT_BAD_INPUT, []
+    finally:
+        if bar is not None:
+            bar.close()
+    csv_path = paths["csv"] if result.complete else paths["incomplete_csv"]
+    stale = paths["incomplete_csv"] if result.complete else paths["csv"]
     try:
-        args.out.mkdir(parents=True, exist_ok=True)
-        write_csv(result, args.out / f"{name}.csv")
+        write_csv(result, csv_path)
+        stale.unlink(missing_ok=True)
         requirements = scenario.requirements(result) if scenario and result.complete else []
         extra = {}
         if scenario and scenario.name == "max-climb" and result.complete:
@@ -183,22 +251,36 @@ def run_one(name: str, ssp: Path, scenario, args: argparse.Namespace) -> tuple[b
             "description": scenario.description if scenario else "",
             "step": args.step,
             "stop_time": stop_time,
-            "simulated_time": float(result["time"][-1]),
+            "simulated_time": float(result["time"][-1]),  # of the last good step when incomplete
             "complete": result.complete,
+            "stopped_by": result.stopped_by or None,  # "fmu-error" or "interrupted" when incomplete
             "error": result.error,
+            "csv": csv_path.name,
             "requirements": [r.as_dict() for r in requirements],
             "passed": bool(result.complete and all(r.passed for r in requirements)),
             **extra,
         }
-        (args.out / f"{name}.json").write_text(json.dumps(summary, indent=1) + "\n")
-        _plot(name, scenario, result, args.out / f"{name}.png")
+        paths["json"].write_text(json.dumps(summary, indent=1) + "\n")
+        _plot(name, scenario, result, paths["png"])
     except OSError as error:
-        print(f"error: {name}: cannot write the results: {error}", file=sys.stderr)
-        return False, []
+        _print_error(f"{name}: cannot write the results: {error}")
+        return EXIT_FAILED, []
     if not result.complete:
-        print(f"error: {name}: {result.error}", file=sys.stderr)
-        print(f"  the results up to t = {result['time'][-1]:g} s are in {args.out}", file=sys.stderr)
-    return summary["passed"], requirements
+        _print_error(f"{name}: {result.error}")
+        print(
+            f"  the results up to t = {result['time'][-1]:g} s are in {csv_path} (incomplete, see {paths['json']})",
+            file=sys.stderr,
+        )
+        return (EXIT_INTERRUPTED if result.stopped_by == "interrupted" else EXIT_FAILED), requirements
+    return (0 if summary["passed"] else EXIT_FAILED), requirements
+
+
+def _print_error(message: str) -> None:
+    """`error: <first line>` on stderr; further lines (an FMU's log) indented below it."""
+    first, *rest = message.splitlines() or [""]
+    print(f"error: {first}", file=sys.stderr)
+    for line in rest:
+        print(f"  {line}", file=sys.stderr)
 
 
 def _default_stop_time(ssp: Path) -> float:
@@ -220,19 +302,21 @@ def run(args: argparse.Namespace) -> int:
     from .scenarios import SCENARIOS
 
     if args.all == bool(args.target):
-        print("error: give one scenario or .ssp file, or --all", file=sys.stderr)
-        return 2
+        raise UsageError("give one scenario or .ssp file, or --all")
     targets = [_target(name, args.dist) for name in (SCENARIOS if args.all else [args.target])]
-    failed = []
+    writable_folder(args.out)
+    for name, _, _ in targets:
+        writable_files(*output_paths(args.out, name).values())
+    code = 0
     rows = []
+    wrote = False
     for name, ssp, scenario in targets:
-        if not ssp.exists():
-            print(f"error: {ssp} not found; build the packages with `python build_fmus.py`", file=sys.stderr)
-            return 2
-        passed, requirements = run_one(name, ssp, scenario, args)
+        status, requirements = run_one(name, ssp, scenario, args)
         rows += [(name, r) for r in requirements]
-        if not passed:
-            failed.append(name)
+        code = max(code, status)
+        wrote |= status != EXIT_BAD_INPUT
+        if status == EXIT_INTERRUPTED:
+            break
     if rows:
         width = max(len(r.name) for _, r in rows)
         print(f"{'scenario':<14} {'requirement':<{width}} {'measured':>12} {'limit':>12}  result")
@@ -240,8 +324,9 @@ def run(args: argparse.Namespace) -> int:
             value = f"{r.value:.4g}" if math.isfinite(r.value) else "never"
             limit = f"{r.comparison} {r.limit:.4g}"
             print(f"{name:<14} {r.name:<{width}} {value:>8} {r.unit:<3} {limit:>12}  {'pass' if r.passed else 'FAIL'}")
-    print(f"results in {args.out}/")
-    return 1 if failed else 0
+    if wrote:
+        print(f"results in {args.out}/")
+    return code
 
 
 def list_scenarios(args: argparse.Namespace) -> int:
@@ -345,9 +430,47 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_debug_option(parser: argparse.ArgumentParser) -> None:
+    """--debug on the main parser and on every subcommand (before or after the command's name)."""
+    help_text = "show the traceback of an error (for developers)"
+    parser.add_argument("--debug", action="store_true", help=help_text)
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=help_text)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    """Run a command; expected errors are one line on stderr and an exit code (see the module)."""
+    from .runner import RunError
+
+    parser = build_parser()
+    _add_debug_option(parser)
+    parser.epilog = (
+        "exit codes: 0 done, 1 a run failed (a requirement, or an FMU stopped it: results kept, marked "
+        "incomplete), 2 bad input (nothing simulated), 3 unexpected error (a bug; --debug shows the "
+        "traceback), 130 interrupted (results kept, marked incomplete)"
+    )
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (UsageError, RunError) as error:
+        if args.debug:
+            traceback.print_exc()
+        _print_error(str(error))
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as error:
+        if args.debug:
+            traceback.print_exc()
+        else:
+            print(
+                f"error: unexpected {type(error).__name__}: {error} (a bug; --debug shows the traceback)",
+                file=sys.stderr,
+            )
+        return EXIT_BUG
 
 
 def entry() -> None:

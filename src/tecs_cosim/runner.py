@@ -224,7 +224,7 @@ def _check_system(archive: zipfile.ZipFile, names: set[str], root) -> dict[str, 
         if start is None or end is None:
             raise RunError(f"{label}: a connector of the system is not supported; connect components to components")
         for transformation in _TRANSFORMATIONS:
-            if c.find(f"ssd:{transformation}", SSP_NS) is not None:
+            if c.find(f"ssc:{transformation}", SSP_NS) is not None:
                 raise RunError(f"{label}: the runner does not apply a {transformation}")
     return sources
 
