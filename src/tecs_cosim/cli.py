@@ -77,11 +77,17 @@ def writable_files(*paths: Path) -> None:
 
 
 def write_csv(result, path: Path) -> None:
-    """One row per communication point, first column `time`."""
-    with path.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(result.names)
-        writer.writerows(result.values.tolist())
+    """One row per communication point, first column `time`. Written next to `path` and renamed
+    into place, so that an interruption while writing never leaves a truncated CSV."""
+    part = path.with_name(f".{path.name}.part")
+    try:
+        with part.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(result.names)
+            writer.writerows(result.values.tolist())
+        os.replace(part, path)
+    finally:
+        part.unlink(missing_ok=True)
 
 
 def fly_trim(args: argparse.Namespace) -> int:
@@ -395,7 +401,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Co-simulate an SSP package with the project's runner (fmpy's FMI layer, parameter "
         "bindings applied, units checked, fixed stepping order) and check the scenario's requirements. "
         "Writes <out>/<name>.csv (time, then <component>.<variable>), <out>/<name>.json (requirements "
-        "with measured value, limit and pass/fail) and <out>/<name>.png.",
+        "with measured value, limit and pass/fail) and <out>/<name>.png. A run stopped by an FMU error or "
+        'Ctrl-C keeps its steps in <out>/<name>.incomplete.csv instead (the JSON says "complete": false); '
+        "exit codes: see tecs-cosim --help.",
     )
     run_p.add_argument("target", nargs="?", help="scenario name (see `tecs-cosim list`) or path of an .ssp file")
     run_p.add_argument("--all", action="store_true", help="run the four scenarios of the paper")

@@ -181,7 +181,7 @@ def _entry(reference: str | None, names: set[str], what: str) -> str:
 
 def _check_binding(archive: zipfile.ZipFile, names: set[str], binding, what: str) -> None:
     source = binding.get("source")
-    label = f"{what}: parameter binding {source or '(inline)'}"
+    label = f"{what}: parameter binding"
     kind = binding.get("type", PARAMETER_SET_TYPE)
     if kind != PARAMETER_SET_TYPE:
         raise RunError(f"{label}: type {kind!r} is not supported (only {PARAMETER_SET_TYPE})")
@@ -198,7 +198,7 @@ def _check_system(archive: zipfile.ZipFile, names: set[str], root) -> dict[str, 
     """Refuse what the runner cannot honour; return component name -> archive entry of its FMU."""
     system = root.find("ssd:System", SSP_NS)
     for binding in system.findall("ssd:ParameterBindings/ssd:ParameterBinding", SSP_NS):
-        _check_binding(archive, names, binding, f"system {system.get('name')!r}")
+        _check_binding(archive, names, binding, f"system {system.get('name')}")
     sources: dict[str, str] = {}
     elements = system.find("ssd:Elements", SSP_NS)
     for element in [e for e in (elements if elements is not None else []) if isinstance(e.tag, str)]:
@@ -207,7 +207,7 @@ def _check_system(archive: zipfile.ZipFile, names: set[str], root) -> dict[str, 
             raise RunError(f"element {name!r} is a nested system; the runner runs one system of FMU components")
         if tag != "Component":
             raise RunError(f"element {name!r} ({tag}) is not supported; the runner runs FMU components only")
-        what = f"component {name!r}"
+        what = f"component {name}"
         if name in sources:
             raise RunError(f"two components are named {name!r}")
         kind = element.get("type", FMU_TYPE)
