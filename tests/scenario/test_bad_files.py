@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import platform as fmi_platform
+from fmpy import sharedLibraryExtension
 
 from tecs_cosim import cli
 from tecs_cosim.runner import RunError, Runner
@@ -253,6 +255,12 @@ def _fmu_without_binary(fmu_dir, tmp):
     return ssp, ["component aircraft", "no binary for this platform"]
 
 
+def _fmu_binary_does_not_load(fmu_dir, tmp):
+    binary = f"binaries/{fmi_platform}/Aircraft3DoF{sharedLibraryExtension}"
+    ssp = package(fmu_dir, tmp / "junk-binary.ssp", fmus={PLANT: ({binary: lambda data: b"junk"}, [], [])})
+    return ssp, ["component aircraft", f"cannot load {binary}"]
+
+
 BAD_PACKAGES = {
     f.__name__.lstrip("_"): f
     for f in (
@@ -279,6 +287,7 @@ BAD_PACKAGES = {
         _fmu_invalid_model_description,
         _fmu_model_identifier_is_a_path,
         _fmu_without_binary,
+        _fmu_binary_does_not_load,
     )
 }
 
@@ -293,7 +302,9 @@ def test_a_bad_package_is_refused_with_one_line_naming_the_culprit(fmu_dir, tmp_
 
 
 def test_the_runner_refuses_the_same_packages_with_a_run_error(fmu_dir, tmp_path):
-    """The API raises RunError (no other exception) for every one of them, before any step."""
+    """The API raises RunError (no other exception) for every one of them, before any step, and
+    leaves the working directory as it was (fmpy changes it to load a binary)."""
+    cwd = os.getcwd()
     for case, make in BAD_PACKAGES.items():
         (tmp_path / case).mkdir()
         ssp, needles = make(fmu_dir, tmp_path / case)
@@ -301,6 +312,7 @@ def test_the_runner_refuses_the_same_packages_with_a_run_error(fmu_dir, tmp_path
             Runner(ssp).run(1.0)
         for needle in needles:
             assert needle in str(refused.value), (case, needle, str(refused.value))
+        assert os.getcwd() == cwd, case
 
 
 # --- entries that would leave the extraction folder ------------------------------------------------
@@ -568,6 +580,12 @@ def test_an_unexpected_error_is_one_line_and_its_traceback_is_shown_with_debug(f
         [sys.executable, "-c", script, "--debug"], capture_output=True, text=True, timeout=120, cwd=tmp_path
     )
     assert debug.returncode == 3 and "Traceback" in debug.stderr and "ZeroDivisionError: a bug" in debug.stderr
+
+
+def test_debug_after_the_command_shows_the_traceback_of_an_expected_error(tmp_path, capsys):
+    assert cli.main(["run", str(tmp_path / "none.ssp"), "--debug"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "RunError" in err and err.strip().endswith("none.ssp: no such file")
 
 
 def test_help_documents_the_exit_codes_and_debug():
