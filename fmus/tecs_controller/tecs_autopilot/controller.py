@@ -119,8 +119,11 @@ class Autopilot:
             self.pitch_channel.transfer(old, new, k.k_ep)
             self.mode = mode
 
+        energy_c = accel_c + gamma_c
+        if m.true_airspeed < v_min:  # below the protected speed no energy is taken away (README)
+            energy_c = max(energy_c, accel + gamma)
         thrust_c = weight * self.thrust_channel.update(
-            dt, accel_c + gamma_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
+            dt, energy_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
         )
         command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
         scale = inner["pitch_gain"]
