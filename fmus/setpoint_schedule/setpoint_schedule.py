@@ -47,8 +47,6 @@ class SetpointSchedule(InterfaceSlave):
         self.outputs = {"altitude_setpoint": self.programs["altitude"].value(self.time), "airspeed_setpoint": airspeed}
 
     def advance(self, current_time: float, step_size: float) -> list:
-        if not step_size > 0.0:
-            raise ValueError(f"communication step size = {step_size} s: it must be positive")
         self.time = current_time + step_size
         self._publish()
         return []

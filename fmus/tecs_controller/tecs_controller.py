@@ -30,6 +30,13 @@ _COMMANDS = {  # output name: Commands field, in the order of the Commands field
     "holding": "holding",
 }
 assert list(_COMMANDS.values()) == list(Commands._fields), "outputs must follow the Commands fields"
+# Parameters that must be in this order, the first below the last (each is also within its own range
+# of the contract, which the FMI plumbing checks).
+_ORDERED = (
+    ("elevator_min", "hold_elevator_command", "elevator_max"),
+    ("min_pitch", "max_pitch"),
+    ("mach_margin", "max_operating_mach"),
+)
 
 
 class TecsController(InterfaceSlave):
@@ -46,6 +53,10 @@ class TecsController(InterfaceSlave):
         if not hasattr(self, "schedule"):
             self.schedule = GainSchedule.load(Path(self.resources) / "gains" / "schedule.json")
         p = self.values
+        for names in _ORDERED:
+            if not (p[names[0]] < p[names[-1]] and all(p[a] <= p[b] for a, b in zip(names, names[1:]))):
+                have = ", ".join(f"{n} = {p[n]!r}" for n in names)
+                raise ValueError(f"parameters out of order (need {' <= '.join(names)}, the ends unequal): {have}")
         self.autopilot = Autopilot(
             self.schedule,
             TecsGains(**{k: float(p[k]) for k in _GAIN_FIELDS}),

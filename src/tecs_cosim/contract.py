@@ -4,13 +4,29 @@
 to that FMU), the wrappers register their variables from it, `build_fmus.py` writes the units into
 each `modelDescription.xml` from it, and the contract tests compare the built FMUs against it.
 Units are SI, angles in radians.
+
+Every Real input and parameter an FMU checks has a valid range, `valid`: a value outside it (or
+not finite) is refused with the variable's name in the log (an input: the step is refused, state
+kept; a parameter: the model does not start and every step is refused). The ranges catch faults
+(non-finite values, wrong signs, absurd magnitudes, unit slips by orders of magnitude), not every
+implausible value: a value inside can still fail the model's own checks (a trim that does not
+exist), and then the log names the parameters that differ from their defaults. The controller's
+inputs have none: the autopilot judges its measurements itself (it holds its commands).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
+from citation_plant.aircraft import (
+    DEFAULT_AIRSPEED,
+    DEFAULT_ALTITUDE,
+    DEFAULT_MASS,
+    ELEVATOR_COMMAND_RANGE,
+    THROTTLE_COMMAND_RANGE,
+)
+from citation_plant.atmosphere import density_and_sound_speed
 from citation_plant.data import CITATION_II
 from tecs_autopilot.signals import Limits, Measurement, TecsGains
 
@@ -47,6 +63,7 @@ class Variable:
     description: str
     type: str = "Real"  # "Real", "Integer" or "Boolean"
     start: float | bool | None = None
+    valid: tuple[float, float] | None = None  # closed range of accepted values (inputs, parameters)
 
     @property
     def variability(self) -> str:
@@ -73,20 +90,72 @@ class Variable:
             "unit": self.unit,
             "description": self.description,
             "start": self.start,
+            "valid": self.valid,
         }
 
 
-def _data_parameter(field: str, unit: str, description: str) -> Variable:
-    return Variable(field, "parameter", unit, description, start=getattr(CITATION_II, field))
+# Valid ranges shared by several variables. Finite numbers only (they are written into the FMUs'
+# generated interface modules as Python literals).
+HALF_TURN = (-math.pi / 2.0, math.pi / 2.0)  # [rad] any attitude, path or surface angle
+ALTITUDE_RANGE = (-1000.0, 30000.0)  # [m] setpoints and measurements of an aircraft of this class
+AIRSPEED_RANGE = (0.0, 400.0)  # [m/s] setpoints (0: an unused segment's default)
+DURATION_RANGE = (0.0, 1.0e9)  # [s] ramps (about 30 years)
+TIME_RANGE = (-1.0e9, 1.0e9)  # [s] segment starts (< 0: unused)
+GAIN_RANGE = 10.0  # |gain| [SI] at most; the paper's largest is 0.65
+DATA_SPREAD = 10.0  # aircraft data: within this factor of the Citation II's value
+
+
+def _data_parameter(field: str, unit: str, description: str, valid: tuple[float, float] | None = None) -> Variable:
+    """A parameter of the aircraft data; positive data are valid within DATA_SPREAD of the Citation's."""
+    value = getattr(CITATION_II, field)
+    if valid is None:
+        valid = (value / DATA_SPREAD, value * DATA_SPREAD)
+    return Variable(field, "parameter", unit, description, start=value, valid=valid)
+
+
+# The plant's valid domain (its trim and envelope checks refuse anything beyond).
+_PLANT_ALTITUDE = (0.0, CITATION_II.max_altitude)
+_PLANT_AIRSPEED = (CITATION_II.min_airspeed, CITATION_II.max_mach * density_and_sound_speed(0.0)[1])
+_PLANT_MASS = (CITATION_II.basic_empty_mass / DATA_SPREAD, CITATION_II.max_takeoff_mass * DATA_SPREAD)
+_THRUST_LINE_ANGLE = (-math.pi / 4.0, math.pi / 4.0)  # [rad] beyond 45 deg the thrust mostly lifts
 
 
 AIRCRAFT3DOF: tuple[Variable, ...] = (
-    Variable("elevator_command", "input", "rad", "Elevator command, trailing edge down positive (default: trim)"),
-    Variable("throttle_command", "input", "1", "Throttle command in [0, 1] (default: trim)"),
-    Variable("initial_altitude", "parameter", "m", "Altitude of the trimmed start", start=DEFAULT_ALTITUDE),
-    Variable("initial_airspeed", "parameter", "m/s", "True airspeed of the trimmed start", start=DEFAULT_AIRSPEED),
-    Variable("initial_mass", "parameter", "kg", "Gross mass at the start", start=DEFAULT_MASS),
-    Variable("initial_flight_path_angle", "parameter", "rad", "Flight path angle of the trimmed start", start=0.0),
+    Variable(
+        "elevator_command",
+        "input",
+        "rad",
+        "Elevator command, trailing edge down positive (default: trim)",
+        valid=ELEVATOR_COMMAND_RANGE,
+    ),
+    Variable(
+        "throttle_command", "input", "1", "Throttle command in [0, 1] (default: trim)", valid=THROTTLE_COMMAND_RANGE
+    ),
+    Variable(
+        "initial_altitude",
+        "parameter",
+        "m",
+        "Altitude of the trimmed start",
+        start=DEFAULT_ALTITUDE,
+        valid=_PLANT_ALTITUDE,
+    ),
+    Variable(
+        "initial_airspeed",
+        "parameter",
+        "m/s",
+        "True airspeed of the trimmed start",
+        start=DEFAULT_AIRSPEED,
+        valid=_PLANT_AIRSPEED,
+    ),
+    Variable("initial_mass", "parameter", "kg", "Gross mass at the start", start=DEFAULT_MASS, valid=_PLANT_MASS),
+    Variable(
+        "initial_flight_path_angle",
+        "parameter",
+        "rad",
+        "Flight path angle of the trimmed start",
+        start=0.0,
+        valid=HALF_TURN,
+    ),
     Variable("fuel_burn", "parameter", "", "Engines consume fuel: mass and Iyy vary", type="Boolean", start=False),
     _data_parameter("wing_area", "m2", "Wing reference area S"),
     _data_parameter("mean_aerodynamic_chord", "m", "Mean aerodynamic chord c"),
@@ -96,8 +165,8 @@ AIRCRAFT3DOF: tuple[Variable, ...] = (
     _data_parameter("iyy_empty", "kg.m2", "Pitch moment of inertia with no fuel"),
     _data_parameter("iyy_full", "kg.m2", "Pitch moment of inertia with full fuel"),
     _data_parameter("max_thrust_sea_level", "N", "Maximum thrust of both engines at sea level, static"),
-    _data_parameter("thrust_line_angle", "rad", "Thrust line angle mu_T to the body x axis"),
-    _data_parameter("thrust_eccentricity", "m", "Thrust line eccentricity e_T; pitching moment T e_T"),
+    _data_parameter("thrust_line_angle", "rad", "Thrust line angle mu_T to the body x axis", _THRUST_LINE_ANGLE),
+    _data_parameter("thrust_eccentricity", "m", "Thrust line eccentricity e_T; pitching moment T e_T", (-10.0, 10.0)),
     Variable("trim_elevator", "calculatedParameter", "rad", "Elevator of the trimmed start"),
     Variable("trim_throttle", "calculatedParameter", "1", "Throttle of the trimmed start"),
     Variable("trim_angle_of_attack", "calculatedParameter", "rad", "Angle of attack of the trimmed start"),
@@ -125,12 +194,16 @@ AIRCRAFT3DOF: tuple[Variable, ...] = (
 _GAINS, _LIMITS = TecsGains(), Limits()
 
 
-def _gain(field: str, unit: str, description: str) -> Variable:
-    return Variable(field, "parameter", unit, description, start=getattr(_GAINS, field))
+# Sign conventions of the TECS core (tecs_core.py): proportional gains <= 0, all others >= 0.
+_NEGATIVE_GAIN, _POSITIVE_GAIN = (-GAIN_RANGE, 0.0), (0.0, GAIN_RANGE)
 
 
-def _limit(field: str, unit: str, description: str) -> Variable:
-    return Variable(field, "parameter", unit, description, start=getattr(_LIMITS, field))
+def _gain(field: str, unit: str, description: str, valid: tuple[float, float]) -> Variable:
+    return Variable(field, "parameter", unit, description, start=getattr(_GAINS, field), valid=valid)
+
+
+def _limit(field: str, unit: str, description: str, valid: tuple[float, float]) -> Variable:
+    return Variable(field, "parameter", unit, description, start=getattr(_LIMITS, field), valid=valid)
 
 
 def _measured(name: str) -> Variable:
@@ -145,25 +218,44 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
     Variable("altitude_setpoint", "input", "m", "Altitude setpoint", start=DEFAULT_ALTITUDE),
     Variable("airspeed_setpoint", "input", "m/s", "True airspeed setpoint", start=DEFAULT_AIRSPEED),
     *(_measured(name) for name in Measurement._fields),
-    _gain("k_tp", "1", "TECS thrust channel, proportional gain on the energy rate E_dot = V_dot/g + gamma"),
-    _gain("k_ti", "1/s", "TECS thrust channel, integral gain on the energy rate error"),
-    _gain("k_ep", "rad", "TECS pitch channel, proportional gain on gamma - V_dot/g (= -L_dot)"),
-    _gain("k_ei", "rad/s", "TECS pitch channel, integral gain on the distribution rate error"),
-    _gain("k_h", "1/s", "Altitude error to vertical speed command"),
-    _gain("k_v", "1/s", "Airspeed error to acceleration command"),
-    _gain("k_ecp", "1", "Share K_ECP of the available energy rate the path may take at full thrust"),
-    _limit("min_altitude", "m", "Floor of the altitude setpoint"),
-    _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command"),
-    _limit("max_acceleration", "m/s2", "Limit of the acceleration command"),
-    _limit("min_pitch", "rad", "Lower limit of the pitch command"),
-    _limit("max_pitch", "rad", "Upper limit of the pitch command"),
-    _limit("elevator_min", "rad", "Lower limit of the elevator command (trailing edge up)"),
-    _limit("elevator_max", "rad", "Upper limit of the elevator command (trailing edge down)"),
-    _limit("stall_margin", "1", "Protected minimum airspeed as a multiple of the 1-g stall speed"),
-    _limit("max_operating_mach", "1", "Maximum operating Mach number M_MO"),
-    _limit("mach_margin", "1", "Protected maximum airspeed: Mach M_MO minus this margin"),
-    Variable("hold_elevator_command", "parameter", "rad", "Elevator command before a valid measurement", start=0.0),
-    Variable("hold_throttle_command", "parameter", "1", "Throttle command before a valid measurement", start=0.0),
+    _gain(
+        "k_tp",
+        "1",
+        "TECS thrust channel, proportional gain on the energy rate E_dot = V_dot/g + gamma",
+        _NEGATIVE_GAIN,
+    ),
+    _gain("k_ti", "1/s", "TECS thrust channel, integral gain on the energy rate error", _POSITIVE_GAIN),
+    _gain("k_ep", "rad", "TECS pitch channel, proportional gain on gamma - V_dot/g (= -L_dot)", _NEGATIVE_GAIN),
+    _gain("k_ei", "rad/s", "TECS pitch channel, integral gain on the distribution rate error", _POSITIVE_GAIN),
+    _gain("k_h", "1/s", "Altitude error to vertical speed command", _POSITIVE_GAIN),
+    _gain("k_v", "1/s", "Airspeed error to acceleration command", _POSITIVE_GAIN),
+    _gain("k_ecp", "1", "Share K_ECP of the available energy rate the path may take at full thrust", (0.0, 1.0)),
+    _limit("min_altitude", "m", "Floor of the altitude setpoint", ALTITUDE_RANGE),
+    _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command", (0.0, HALF_TURN[1])),
+    _limit("max_acceleration", "m/s2", "Limit of the acceleration command", (0.0, 20.0)),
+    _limit("min_pitch", "rad", "Lower limit of the pitch command", HALF_TURN),
+    _limit("max_pitch", "rad", "Upper limit of the pitch command", HALF_TURN),
+    _limit("elevator_min", "rad", "Lower limit of the elevator command (trailing edge up)", HALF_TURN),
+    _limit("elevator_max", "rad", "Upper limit of the elevator command (trailing edge down)", HALF_TURN),
+    _limit("stall_margin", "1", "Protected minimum airspeed as a multiple of the 1-g stall speed", (1.0, 3.0)),
+    _limit("max_operating_mach", "1", "Maximum operating Mach number M_MO", (0.0, 1.0)),
+    _limit("mach_margin", "1", "Protected maximum airspeed: Mach M_MO minus this margin", (0.0, 0.5)),
+    Variable(
+        "hold_elevator_command",
+        "parameter",
+        "rad",
+        "Elevator command before a valid measurement",
+        start=0.0,
+        valid=HALF_TURN,
+    ),
+    Variable(
+        "hold_throttle_command",
+        "parameter",
+        "1",
+        "Throttle command before a valid measurement",
+        start=0.0,
+        valid=(0.0, 1.0),
+    ),
     Variable("elevator_command", "output", "rad", "Elevator command"),
     Variable("throttle_command", "output", "1", "Throttle command"),
     Variable("flight_path_angle_command", "output", "rad", "Flight path angle command gamma_c"),
@@ -181,29 +273,58 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
 SETPOINT_SEGMENTS = 6  # steps or ramps per setpoint channel
 
 
-def _segments(channel: str, unit: str) -> list[Variable]:
+def _segments(channel: str, unit: str, valid: tuple[float, float]) -> list[Variable]:
     out = []
     for k in range(1, SETPOINT_SEGMENTS + 1):
         out += [
             Variable(
-                f"{channel}_time_{k}", "parameter", "s", f"Start of {channel} segment {k} (< 0: unused)", start=-1.0
+                f"{channel}_time_{k}",
+                "parameter",
+                "s",
+                f"Start of {channel} segment {k} (< 0: unused)",
+                start=-1.0,
+                valid=TIME_RANGE,
             ),
-            Variable(f"{channel}_value_{k}", "parameter", unit, f"Target of {channel} segment {k}", start=0.0),
-            Variable(f"{channel}_ramp_{k}", "parameter", "s", "Duration of the ramp to it (0: a step)", start=0.0),
+            Variable(
+                f"{channel}_value_{k}", "parameter", unit, f"Target of {channel} segment {k}", start=0.0, valid=valid
+            ),
+            Variable(
+                f"{channel}_ramp_{k}",
+                "parameter",
+                "s",
+                "Duration of the ramp to it (0: a step)",
+                start=0.0,
+                valid=DURATION_RANGE,
+            ),
         ]
     return out
 
 
 SETPOINT_SCHEDULE: tuple[Variable, ...] = (
-    Variable("altitude", "input", "m", "Measured altitude (climb mode)", start=0.0),
-    Variable("mass", "input", "kg", "Measured gross mass (climb mode)", start=0.0),
-    Variable("altitude_initial", "parameter", "m", "Altitude setpoint at t = 0", start=DEFAULT_ALTITUDE),
-    Variable("airspeed_initial", "parameter", "m/s", "Airspeed setpoint at t = 0", start=DEFAULT_AIRSPEED),
+    Variable("altitude", "input", "m", "Measured altitude (climb mode)", start=0.0, valid=ALTITUDE_RANGE),
+    # 0 is allowed: a master that has no value yet feeds 0.0 (fmpy's simulate_ssp does).
+    Variable("mass", "input", "kg", "Measured gross mass (climb mode)", start=0.0, valid=(0.0, 1.0e5)),
+    Variable(
+        "altitude_initial",
+        "parameter",
+        "m",
+        "Altitude setpoint at t = 0",
+        start=DEFAULT_ALTITUDE,
+        valid=ALTITUDE_RANGE,
+    ),
+    Variable(
+        "airspeed_initial",
+        "parameter",
+        "m/s",
+        "Airspeed setpoint at t = 0",
+        start=DEFAULT_AIRSPEED,
+        valid=AIRSPEED_RANGE,
+    ),
     Variable(
         "climb_mode", "parameter", "", "Airspeed setpoint = best-rate-of-climb speed", type="Boolean", start=False
     ),
-    *_segments("altitude", "m"),
-    *_segments("airspeed", "m/s"),
+    *_segments("altitude", "m", ALTITUDE_RANGE),
+    *_segments("airspeed", "m/s", AIRSPEED_RANGE),
     Variable("altitude_setpoint", "output", "m", "Altitude setpoint"),
     Variable("airspeed_setpoint", "output", "m/s", "True airspeed setpoint"),
 )
@@ -222,8 +343,9 @@ def variables(fmu: str, causality: str | None = None) -> tuple[Variable, ...]:
 
 def markdown_table(fmu: str) -> str:
     """The FMU's variables as a Markdown table (the FMU READMEs carry it; a test keeps it current)."""
-    lines = ["| variable | causality | unit | default | description |", "|---|---|---|---|---|"]
+    lines = ["| variable | causality | unit | default | valid | description |", "|---|---|---|---|---|---|"]
     for v in FMUS[fmu]:
         default = "" if v.start is None else (f"{v.start:.6g}" if v.type == "Real" else str(v.start).lower())
-        lines.append(f"| `{v.name}` | {v.causality} | {v.unit or '-'} | {default} | {v.description} |")
+        valid = "" if v.valid is None else f"[{v.valid[0]:.6g}, {v.valid[1]:.6g}]"
+        lines.append(f"| `{v.name}` | {v.causality} | {v.unit or '-'} | {default} | {valid} | {v.description} |")
     return "\n".join(lines)

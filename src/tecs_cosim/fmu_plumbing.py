@@ -5,17 +5,43 @@ unique to that FMU, so two FMUs of different versions never share it in one inte
 the FMU's part of the contract, `VARIABLES`. A wrapper subclasses `InterfaceSlave` and provides
 `start()` (build the model from the parameters), `advance(time, step)` and the model's state.
 
-Behaviour it gives every FMU (DESIGN.md, "Behaviour at the edges"): inputs and parameters are kept
-as set; a fixed parameter set after initialization is ignored with an error in the log; a model
-that cannot start is logged as an error and every step is refused (fmi2Discard), because
-pythonfmu turns an exception during initialization into fmi2Fatal and ignores return values; an
-expected model error during a step is logged with the model's message and refuses the step.
+Behaviour it gives every FMU (DESIGN.md, "Behaviour at the edges"; the README's table of FMI
+statuses): inputs and parameters are kept as set. A parameter outside its contract range (`valid`)
+or a model that cannot start is logged as an error naming the parameter and every step is refused
+(fmi2Discard), because pythonfmu turns an exception during initialization into fmi2Fatal and
+ignores return values. An input outside its range, a step size that is not finite and positive,
+or an expected model error refuses the step (fmi2Discard) with the reason in the log, the state
+unchanged. Calls FMI 2.0 does not allow in the current state (doStep before initialization,
+setting a fixed parameter or an output, initializing twice) are logged as errors and ignored or
+refused: pythonfmu can return only fmi2OK, fmi2Discard (a step) or fmi2Fatal (an exception), and
+fmi2Fatal would end the whole co-simulation.
 """
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+import json
+import math
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+# Numerical failures of a model's own code (overflow, division by zero, math domain): caught so that
+# they never become fmi2Fatal. In a step they leave the model's state undefined: steps are then
+# refused until a saved state is set or the FMU is reset.
+NUMERIC_ERRORS = (ArithmeticError, ValueError)
+
+
+def _range_problem(name: str, value, valid) -> str:
+    """Why `value` of `name` is refused ("" if it is within `valid`, a closed range)."""
+    low, high = valid
+    if low <= value <= high:
+        return ""
+    if not math.isfinite(value):
+        return f"{name} = {value!r} is not finite"
+    return f"{name} = {value!r} is outside its valid range [{low:.6g}, {high:.6g}]"
+
+
+def _same(a, b) -> bool:
+    return a == b or (a != a and b != b)  # NaN equals NaN here
 
 
 class InterfaceSlave(Fmi2Slave):
@@ -26,12 +52,19 @@ class InterfaceSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _drop_repeated_path(self.resources)
         self.values = {v["name"]: v["start"] for v in self.variables if v["causality"] in ("input", "parameter")}
         self.outputs: dict = {}  # outputs and calculated parameters, kept current by the wrapper
         self.inputs_set: set = set()
-        self.initialized = False
+        self.entered = False  # in initialization mode
+        self.initialized = False  # initialization mode has been left
+        self.terminated = False
         self.stale = False  # a parameter changed since the model was built
-        self.failure = ""  # why the model could not start; every step is then refused
+        self.failure = ""  # why the model could not start or go on; every step is then refused
+        ranged = [(v["name"], v["valid"]) for v in self.variables if v["type"] == "Real" and v.get("valid")]
+        causality = {v["name"]: v["causality"] for v in self.variables}
+        self._checked_inputs = [(name, valid) for name, valid in ranged if causality[name] == "input"]
+        self._checked_parameters = [(name, valid) for name, valid in ranged if causality[name] == "parameter"]
         self.start()
         for v in self.variables:
             self._register(v)
@@ -77,6 +110,7 @@ class InterfaceSlave(Fmi2Slave):
             )
         )
 
+    # Getting and setting values
     def get_real(self, vrs):
         if self.stale:
             self._restart()
@@ -106,14 +140,43 @@ class InterfaceSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         reals, inputs = self._reals, self._inputs
         for vr, value in zip(vrs, values):
-            entry = reals[vr]
+            entry = reals[vr] if vr < len(reals) else None
             if entry is None or entry[0]:
-                super().set_real([vr], [value])  # the generic path says what is wrong
+                self._refuse_set(vr, Real)
             elif entry[1] in inputs:
                 self.values[entry[1]] = value
                 self.inputs_set.add(entry[1])
             else:
                 self._set(next(v for v in self.variables if v["name"] == entry[1]), value)
+
+    def set_integer(self, vrs, values):
+        self._set_generic(vrs, values, Integer)
+
+    def set_boolean(self, vrs, values):
+        self._set_generic(vrs, values, Boolean)
+
+    def set_string(self, vrs, values):
+        self._set_generic(vrs, values, String)
+
+    def _set_generic(self, vrs, values, kind) -> None:
+        for vr, value in zip(vrs, values):
+            var = self.vars.get(vr)
+            if isinstance(var, kind) and var.setter is not None:
+                var.setter(value)
+            else:
+                self._refuse_set(vr, kind)
+
+    def _refuse_set(self, vr: int, kind) -> None:
+        """A set FMI 2.0 does not allow (an output, another type, no such variable): logged, ignored."""
+        var = self.vars.get(vr)
+        call = f"fmi2Set{kind.__name__}"
+        if var is None:
+            why = f"no variable has the value reference {vr}"
+        elif not isinstance(var, kind):
+            why = f"{var.name} is not a {kind.__name__} variable"
+        else:
+            why = f"{var.name} is {'an' if var.causality.name[0] in 'aeiou' else 'a'} {var.causality.name}"
+        self.log(f"{call}: {why}; the value is ignored", Fmi2Status.error)
 
     def _set(self, v: dict, value) -> None:
         name = v["name"]
@@ -128,53 +191,140 @@ class InterfaceSlave(Fmi2Slave):
         else:
             self.stale = True
 
+    # Initialization and stepping
     def _restart(self) -> None:
         """Rebuild the model from the current values (outputs then match the parameters, also
         when a master reads them during initialization mode)."""
         self.stale = False
+        problems = [_range_problem(n, self.values[n], valid) for n, valid in self._checked_parameters]
+        problems = [p for p in problems if p]
+        if problems:
+            self.failure = "initialization failed: " + "; ".join(problems)
+            return
         try:
             self.start()
             self.failure = ""
-        except self.expected_errors as error:
-            self.failure = f"initialization failed: {error}"
+        except self.expected_errors + NUMERIC_ERRORS as error:
+            changed = ", ".join(
+                f"{v['name']} = {self.values[v['name']]!r}"
+                for v in self.variables
+                if v["causality"] == "parameter" and not _same(self.values[v["name"]], v["start"])
+            )
+            self.failure = f"initialization failed: {error}" + (
+                f" (parameters set away from their defaults: {changed})" if changed else ""
+            )
+
+    def _out_of_order(self, call: str, state: str) -> None:
+        self.log(f"{call} called {state}: FMI 2.0 does not allow it; ignored", Fmi2Status.error)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        if self.entered or self.initialized:
+            self._out_of_order("fmi2SetupExperiment", "after fmi2EnterInitializationMode")
+
+    def enter_initialization_mode(self):
+        if self.entered or self.initialized:
+            self._out_of_order("fmi2EnterInitializationMode", "twice" if self.entered else "after initialization")
+            return
+        self.entered = True
 
     def exit_initialization_mode(self):
+        if not self.entered:
+            state = "after initialization" if self.initialized else "before fmi2EnterInitializationMode"
+            self._out_of_order("fmi2ExitInitializationMode", state)
+            return
         self._restart()
         if self.failure:
             self.log(self.failure, Fmi2Status.error)
+        self.entered = False
         self.initialized = True
 
+    def terminate(self):
+        self.terminated = True
+
     def do_step(self, current_time: float, step_size: float) -> bool:
+        if not self.initialized or self.terminated:
+            state = "after fmi2Terminate" if self.terminated else "before fmi2ExitInitializationMode"
+            self.log(f"fmi2DoStep called {state}: FMI 2.0 does not allow it; step refused", Fmi2Status.error)
+            return False
         if self.failure:
             self.log(f"t = {current_time:.6g} s: step refused, {self.failure}", Fmi2Status.discard)
             return False
+        if not (step_size > 0.0 and math.isfinite(step_size) and math.isfinite(current_time)):
+            self.log(
+                f"step refused: communication point {current_time!r} s, communication step size {step_size!r} s "
+                "(both must be finite, the step size positive)",
+                Fmi2Status.discard,
+            )
+            return False
+        values = self.values
+        for name, valid in self._checked_inputs:
+            if not valid[0] <= values[name] <= valid[1]:
+                problem = _range_problem(name, values[name], valid)
+                self.log(f"t = {current_time:.6g} s: step refused, {problem}", Fmi2Status.discard)
+                return False
         try:
             notes = self.advance(current_time, step_size)
         except self.expected_errors as error:
             self.log(f"t = {current_time:.6g} s: {error}", Fmi2Status.discard)
             return False
+        except NUMERIC_ERRORS as error:
+            self.failure = (
+                f"the model failed at t = {current_time:.6g} s ({type(error).__name__}: {error}); "
+                "set a saved FMU state or reset the FMU"
+            )
+            self.log(self.failure, Fmi2Status.error)
+            return False
         for note in notes:
             self.log(f"t = {current_time:.6g} s: {note}", Fmi2Status.warning)
         return True
 
+    # FMU state
     def _get_fmu_state(self) -> dict:
+        if self.stale:
+            self._restart()
         return {
+            "fmu": type(self).__name__,
             "values": dict(self.values),
             "inputs_set": sorted(self.inputs_set),
-            "initialized": self.initialized,
+            "mode": [self.entered, self.initialized, self.terminated],
             "failure": self.failure,
             "model": self.model_state(),
         }
 
     def _set_fmu_state(self, state: dict) -> None:
+        if not (isinstance(state, dict) and state.get("fmu") == type(self).__name__):
+            reason = state.get("invalid", "") if isinstance(state, dict) else ""
+            self._refuse_state(f"it is not a state of {type(self).__name__}" + (f" ({reason})" if reason else ""))
+            return
+        if set(state["values"]) != set(self.values):
+            self._refuse_state("its variables are not this FMU's")
+            return
         parameters = [v["name"] for v in self.variables if v["causality"] == "parameter"]
-        restart = any(state["values"][n] != self.values[n] for n in parameters)
+        restart = any(not _same(state["values"][n], self.values[n]) for n in parameters)
         self.values = dict(state["values"])
         self.inputs_set = set(state["inputs_set"])
-        self.initialized, self.failure = state["initialized"], state["failure"]
-        if restart:
-            self.start()
-        self.restore_model_state(state["model"])
+        self.entered, self.initialized, self.terminated = state["mode"]
+        self.stale = False
+        try:
+            if restart:
+                self.start()
+            self.restore_model_state(state["model"])
+        except self.expected_errors + NUMERIC_ERRORS + (KeyError, TypeError, IndexError) as error:
+            if not state["failure"]:  # a state that started, saved by a different build of the model
+                self._refuse_state(f"the model cannot take it ({type(error).__name__}: {error})")
+                return
+        self.failure = state["failure"]
+
+    def _refuse_state(self, why: str) -> None:
+        self.failure = f"fmi2SetFMUstate: {why}; every step is refused until a valid state is set or the FMU is reset"
+        self.log(self.failure, Fmi2Status.error)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        try:
+            return json.loads(state.decode("utf-8"))
+        except ValueError as error:  # not ours (UnicodeDecodeError and JSONDecodeError are ValueErrors)
+            return {"invalid": f"the serialized state cannot be read: {error}"}
 
     # What a wrapper provides
     def start(self) -> None:
@@ -190,3 +340,14 @@ class InterfaceSlave(Fmi2Slave):
 
     def restore_model_state(self, state) -> None:
         raise NotImplementedError
+
+
+def _drop_repeated_path(resources) -> None:
+    """pythonfmu 0.7.0 puts the FMU's resources folder at the front of sys.path on every
+    fmi2Instantiate and never takes it out: keep the first entry only, so that sys.path does not
+    grow with every instance."""
+    import sys
+
+    if resources and sys.path.count(resources) > 1:
+        first = sys.path.index(resources)
+        sys.path[first + 1 :] = [p for p in sys.path[first + 1 :] if p != resources]
