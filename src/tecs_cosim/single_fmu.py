@@ -7,9 +7,11 @@ the coupled system has its own runner.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import math
 import shutil
 import tempfile
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,18 +27,36 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 
 _STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+_CALLBACKS: weakref.WeakValueDictionary = weakref.WeakValueDictionary()  # componentEnvironment -> callbacks
+_KEYS = itertools.count(1)
+
+
+def _route(env, _instance, status, _category, message):
+    callbacks = _CALLBACKS.get(env or 0)
+    if callbacks is not None:
+        text = message.decode(errors="replace")
+        callbacks.sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+
+_ROUTER = fmi2CallbackLoggerTYPE(_route)
 
 
 def logging_callbacks(sink: list[str]) -> fmi2CallbackFunctions:
-    """FMI callbacks whose logger appends "[STATUS] message" to `sink` (keep the object alive)."""
+    """FMI callbacks whose logger appends "[STATUS] message" to `sink` (keep the object alive).
 
-    def logger(_env, _instance, status, _category, message):
-        sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {message.decode(errors='replace')}")
-
+    fmpy's logger proxy (it formats the variadic FMI logger's message) keeps one Python logger per
+    process, the last one registered, and gives it the messages of every instance: a logger that
+    closed over its own sink collected the messages of all FMUs alive. So every set of callbacks
+    carries its own componentEnvironment, which the FMU passes back with each message, and one
+    router appends the message to the sink registered under it."""
     callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.logger = _ROUTER
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    key = next(_KEYS)
+    callbacks.componentEnvironment = key
+    callbacks.sink = sink
+    _CALLBACKS[key] = callbacks
     addLoggerProxy(ctypes.byref(callbacks))
     return callbacks
 

@@ -327,3 +327,15 @@ def test_set_of_an_unknown_reference_or_the_wrong_type_is_ignored_with_an_error(
     assert _lines(subject, f"value reference {unknown}")
     assert _lines(subject, real, "is not a Boolean")
     assert _run(subject, model, 3) == _run(reference, model, 5)
+
+
+def test_each_instance_log_reaches_its_own_sink(make):
+    """fmpy's logger proxy keeps one logger per process; before the fix the messages of every
+    instance went to the sink of the instance created last (the runner's log named the wrong FMU)."""
+    first, second = make("Aircraft3DoF"), make("SetpointSchedule")
+    first.set(throttle_command=math.nan)
+    second.set(mass=-1.0)
+    assert first.step() == 2 and second.step() == 2
+    assert [line for line in first.log if "step refused" in line] == _lines(first, "throttle_command = nan")
+    assert [line for line in second.log if "step refused" in line] == _lines(second, "mass = -1.0")
+    assert len(_lines(first, "step refused")) == len(_lines(second, "step refused")) == 1
