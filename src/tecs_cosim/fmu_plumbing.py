@@ -13,8 +13,9 @@ ignores return values. An input outside its range, a step size that is not finit
 or an expected model error refuses the step (fmi2Discard) with the reason in the log, the state
 unchanged. Calls FMI 2.0 does not allow in the current state (doStep before initialization,
 setting a fixed parameter or an output, initializing twice) are logged as errors and ignored or
-refused: pythonfmu can return only fmi2OK, fmi2Discard (a step) or fmi2Fatal (an exception), and
-fmi2Fatal would end the whole co-simulation.
+refused, and a get of an unknown variable or of the wrong type gives NaN, 0, false or "" with an
+error in the log: pythonfmu can return only fmi2OK,
+fmi2Discard (a step) or fmi2Fatal (an exception), and fmi2Fatal would end the whole co-simulation.
 """
 
 import json
@@ -115,27 +116,43 @@ class InterfaceSlave(Fmi2Slave):
         if self.stale:
             self._restart()
         reals, outputs, values = self._reals, self.outputs, self.values
-        result = []
-        for vr in vrs:
-            entry = reals[vr]
-            if entry is None:
-                raise TypeError(f"Variable with valueReference={vr} is not of type Real!")
-            result.append(float(outputs[entry[1]] if entry[0] else values[entry[1]]))
-        return result
+        try:
+            return [float(outputs[e[1]] if e[0] else values[e[1]]) for e in [reals[vr] for vr in vrs]]
+        except (IndexError, TypeError):  # an unknown value reference, or not a Real (entry None)
+            return [self._get_generic([vr], Real)[0] for vr in vrs]
 
     def get_integer(self, vrs):
         names = self._integer_outputs
         if not all(vr in names for vr in vrs):
-            return super().get_integer(vrs)  # parameters, or the generic path's error
+            return self._get_generic(vrs, Integer)  # parameters, or a wrong reference
         outputs = self.outputs
         return [int(outputs[names[vr]]) for vr in vrs]
 
     def get_boolean(self, vrs):
         names = self._boolean_outputs
         if not all(vr in names for vr in vrs):
-            return super().get_boolean(vrs)
+            return self._get_generic(vrs, Boolean)
         outputs = self.outputs
         return [bool(outputs[names[vr]]) for vr in vrs]
+
+    def get_string(self, vrs):
+        return self._get_generic(vrs, String)
+
+    _NO_VALUE = {Real: math.nan, Integer: 0, Boolean: False, String: ""}
+
+    def _get_generic(self, vrs, kind) -> list:
+        """Values by the variables' getters; a get FMI 2.0 does not allow (no such variable, another
+        type) is logged as an error and gives NaN, 0, false or "" instead of an exception (fmi2Fatal)."""
+        result = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if isinstance(var, kind):
+                result.append({Real: float, Integer: int, Boolean: bool, String: str}[kind](var.getter()))
+                continue
+            why = f"no variable has the value reference {vr}" if var is None else f"{var.name} is not a {kind.__name__}"
+            self.log(f"fmi2Get{kind.__name__}: {why}; it gives {self._NO_VALUE[kind]!r}", Fmi2Status.error)
+            result.append(self._NO_VALUE[kind])
+        return result
 
     def set_real(self, vrs, values):
         reals, inputs = self._reals, self._inputs
@@ -173,7 +190,7 @@ class InterfaceSlave(Fmi2Slave):
         if var is None:
             why = f"no variable has the value reference {vr}"
         elif not isinstance(var, kind):
-            why = f"{var.name} is not a {kind.__name__} variable"
+            why = f"{var.name} is not a {kind.__name__}"
         else:
             why = f"{var.name} is {'an' if var.causality.name[0] in 'aeiou' else 'a'} {var.causality.name}"
         self.log(f"{call}: {why}; the value is ignored", Fmi2Status.error)

@@ -339,3 +339,24 @@ def test_each_instance_log_reaches_its_own_sink(make):
     assert [line for line in first.log if "step refused" in line] == _lines(first, "throttle_command = nan")
     assert [line for line in second.log if "step refused" in line] == _lines(second, "mass = -1.0")
     assert len(_lines(first, "step refused")) == len(_lines(second, "step refused")) == 1
+
+
+@pytest.mark.parametrize("model", FMUS)
+def test_get_of_an_unknown_reference_or_the_wrong_type_gives_no_value_with_an_error(make, model):
+    """Before the fix: an exception in pythonfmu's getter, fmi2Fatal."""
+    subject, reference = make(model), make(model)
+    _run(subject, model, 2)
+    real = next(v.name for v in FMUS[model] if v.type == "Real" and v.causality == "output")
+    boolean = next(v.name for v in FMUS[model] if v.type == "Boolean")
+    unknown = len(subject.md.modelVariables) + 7
+    slave = subject.slave
+    for method, vr in (("getReal", unknown), ("getReal", subject.vr[boolean]), ("getInteger", subject.vr[real])):
+        assert status(slave, method, [vr]) == "OK"
+    assert status(slave, "getBoolean", [subject.vr[real]]) == "OK"
+    assert len(_lines(subject, "[ERROR]", "fmi2Get")) == 4, subject.log
+    value = slave.getReal([subject.vr[real]])[0]
+    got = slave.getReal([subject.vr[real], unknown])
+    assert got[0] == value and math.isnan(got[1])
+    assert slave.getInteger([subject.vr[real]]) == [0] and slave.getBoolean([subject.vr[real]]) == [False]
+    assert _lines(subject, f"value reference {unknown}") and _lines(subject, real, "is not a Boolean")
+    assert _run(subject, model, 3) == _run(reference, model, 5)
