@@ -97,7 +97,7 @@ class Variable:
 # Valid ranges shared by several variables. Finite numbers only (they are written into the FMUs'
 # generated interface modules as Python literals).
 HALF_TURN = (-math.pi / 2.0, math.pi / 2.0)  # [rad] any attitude, path or surface angle
-ALTITUDE_RANGE = (-1000.0, 30000.0)  # [m] setpoints and measurements of an aircraft of this class
+ALTITUDE_RANGE = (-10000.0, 50000.0)  # [m] setpoints, floors, measurements (below 0: a floor lifted)
 AIRSPEED_RANGE = (0.0, 400.0)  # [m/s] setpoints (0: an unused segment's default)
 DURATION_RANGE = (0.0, 1.0e9)  # [s] ramps (about 30 years)
 TIME_RANGE = (-1.0e9, 1.0e9)  # [s] segment starts (< 0: unused)
