@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import shutil
 import tempfile
 from pathlib import Path
@@ -15,6 +16,11 @@ from tecs_cosim.single_fmu import logging_callbacks
 DISCARD = 2
 
 
+@functools.lru_cache(maxsize=32)
+def _model_description(path: str, mtime_ns: int, size: int):
+    return read_model_description(path)
+
+
 class Instance:
     """One instantiated FMU; `step` returns the FMI status instead of raising on discard.
 
@@ -22,7 +28,8 @@ class Instance:
     in place on close); by default every instance extracts the FMU into a folder of its own."""
 
     def __init__(self, fmu: Path, name: str = "instance", unzipped: Path | None = None):
-        self.md = read_model_description(str(fmu))
+        stat = Path(fmu).stat()
+        self.md = _model_description(str(fmu), stat.st_mtime_ns, stat.st_size)  # read once per FMU file
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.type = {v.name: v.type for v in self.md.modelVariables}
         self.log: list[str] = []
