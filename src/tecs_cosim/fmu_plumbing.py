@@ -14,12 +14,13 @@ or an expected model error refuses the step (fmi2Discard) with the reason in the
 unchanged. Calls FMI 2.0 does not allow in the current state (doStep before initialization,
 setting a fixed parameter or an output, initializing twice) are logged as errors and ignored or
 refused, and a get of an unknown variable or of the wrong type gives NaN, 0, false or "" with an
-error in the log: pythonfmu can return only fmi2OK,
-fmi2Discard (a step) or fmi2Fatal (an exception), and fmi2Fatal would end the whole co-simulation.
+error in the log: pythonfmu can return only fmi2OK, fmi2Discard (a step) or fmi2Fatal (an
+exception), and fmi2Fatal would end the whole co-simulation.
 """
 
 import json
 import math
+import sys
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
@@ -363,8 +364,6 @@ def _drop_repeated_path(resources) -> None:
     """pythonfmu 0.7.0 puts the FMU's resources folder at the front of sys.path on every
     fmi2Instantiate and never takes it out: keep the first entry only, so that sys.path does not
     grow with every instance."""
-    import sys
-
     if resources and sys.path.count(resources) > 1:
         first = sys.path.index(resources)
         sys.path[first + 1 :] = [p for p in sys.path[first + 1 :] if p != resources]

@@ -32,9 +32,7 @@ def _plant_inputs(k: int) -> dict:
 
 
 def _controller_inputs(k: int) -> dict:
-    m = {name: _MEASURED[name] for name in ("altitude", "true_airspeed", "flight_path_angle", "airspeed_rate")}
-    m.update({name: _MEASURED[name] for name in ("pitch_angle", "pitch_rate", "mach", "mass", "thrust")})
-    m.update({name: _MEASURED[name] for name in ("max_thrust", "elevator", "throttle")})
+    m = {v.name: _MEASURED[v.name] for v in FMUS["TecsController"] if v.causality == "input" and v.name in _MEASURED}
     m["altitude"] -= 0.1 * k
     m["true_airspeed"] += 0.01 * k
     m["pitch_angle"] += 0.002 * math.sin(k / 7.0)
