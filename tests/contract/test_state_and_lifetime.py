@@ -219,8 +219,8 @@ def test_a_state_that_is_not_the_fmus_is_refused_never_fatal(make, model, kind):
 
 CYCLES, WARM_UP = 200, 10
 # Bounds on the growth of the resident set (VmRSS), chosen from measurement (README, "FMI statuses
-# at the edges"): 200 instantiate/free cycles after the first 10 grew it by 4096-4116 KiB
-# (Aircraft3DoF, SetpointSchedule) and 5316 KiB (TecsController), 20-27 KiB per cycle; 200 fmi2Reset
+# at the edges"): 200 instantiate/free cycles after the first 10 grew it by 3868-4116 KiB
+# (Aircraft3DoF, SetpointSchedule) and 5316-5328 KiB (TecsController), 19-27 KiB per cycle; 200 fmi2Reset
 # cycles by 0-1808 KiB; 200 state round trips by 0-24 KiB. The instance cycles leak inside pythonfmu
 # 0.7.0: each fmi2Instantiate compiles and runs the wrapper script again, and its class stays
 # referenced from C (the FMU's own instances are all freed: asserted below).
