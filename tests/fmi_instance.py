@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import shutil
 import tempfile
 from pathlib import Path
@@ -15,16 +16,26 @@ from tecs_cosim.single_fmu import logging_callbacks
 DISCARD = 2
 
 
-class Instance:
-    """One instantiated FMU; `step` returns the FMI status instead of raising on discard."""
+@functools.lru_cache(maxsize=32)
+def _model_description(path: str, mtime_ns: int, size: int):
+    return read_model_description(path)
 
-    def __init__(self, fmu: Path, name: str = "instance"):
-        self.md = read_model_description(str(fmu))
+
+class Instance:
+    """One instantiated FMU; `step` returns the FMI status instead of raising on discard.
+
+    `unzipped`: a folder the FMU is already extracted to, shared by the instances given it (left
+    in place on close); by default every instance extracts the FMU into a folder of its own."""
+
+    def __init__(self, fmu: Path, name: str = "instance", unzipped: Path | None = None):
+        stat = Path(fmu).stat()
+        self.md = _model_description(str(fmu), stat.st_mtime_ns, stat.st_size)  # read once per FMU file
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.type = {v.name: v.type for v in self.md.modelVariables}
         self.log: list[str] = []
         self._callbacks = logging_callbacks(self.log)
-        self._dir = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="fmu_"))
+        self._own_dir = unzipped is None
+        self._dir = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="fmu_")) if unzipped is None else str(unzipped)
         self.slave = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self._dir,
@@ -63,4 +74,5 @@ class Instance:
     def close(self) -> None:
         self.slave.terminate()
         self.slave.freeInstance()
-        shutil.rmtree(self._dir, ignore_errors=True)
+        if self._own_dir:
+            shutil.rmtree(self._dir, ignore_errors=True)
