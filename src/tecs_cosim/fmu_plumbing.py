@@ -21,6 +21,7 @@ exception), and fmi2Fatal would end the whole co-simulation.
 import json
 import math
 import sys
+from operator import itemgetter
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
@@ -80,6 +81,9 @@ class InterfaceSlave(Fmi2Slave):
         ]
         self._inputs = {v["name"] for v in self.variables if v["causality"] == "input"}
         outputs = [var for var in self.vars.values() if var.causality == Fmi2Causality.output]
+        # A master asks for the same value references every step: their readers are kept.
+        self._real_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Real)}
+        self._output_readers: dict = {}  # tuple of value references -> itemgetter, or None
         self._integer_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Integer)}
         self._boolean_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Boolean)}
 
@@ -116,11 +120,28 @@ class InterfaceSlave(Fmi2Slave):
     def get_real(self, vrs):
         if self.stale:
             self._restart()
+        key = tuple(vrs)
+        read = self._output_readers.get(key, False)
+        if read is False:
+            read = self._output_reader(key)
+        if read is not None:
+            return list(read(self.outputs))
         reals, outputs, values = self._reals, self.outputs, self.values
         try:
             return [float(outputs[e[1]] if e[0] else values[e[1]]) for e in [reals[vr] for vr in vrs]]
         except (IndexError, TypeError):  # an unknown value reference, or not a Real (entry None)
             return [self._get_generic([vr], Real)[0] for vr in vrs]
+
+    def _output_reader(self, key: tuple):
+        """An itemgetter of the Real outputs `key` names (None if it names anything else)."""
+        names = [self._real_outputs.get(vr) for vr in key]
+        read = None
+        if names and None not in names:
+            read = itemgetter(*names) if len(names) > 1 else (lambda outputs, name=names[0]: (outputs[name],))
+        if len(self._output_readers) > 64:  # a master that varies its requests
+            self._output_readers.clear()
+        self._output_readers[key] = read
+        return read
 
     def get_integer(self, vrs):
         names = self._integer_outputs
