@@ -2,6 +2,8 @@
 and the control-law tests). The co-simulation of the FMUs lives in the runner.
 
 Each step: the autopilot reads the plant's outputs at t, its commands are held over [t, t + dt].
+A sensor fault is injected with `corrupt(t, measurement) -> measurement`, between the plant and the
+autopilot; the trace keeps the plant's true outputs.
 """
 
 from __future__ import annotations
@@ -43,8 +45,10 @@ def fly(
     gains: TecsGains | None = None,
     limits: Limits | None = None,
     schedule: GainSchedule | None = None,
+    corrupt: Callable[[float, Measurement], Measurement] | None = None,
 ) -> Trace:
-    """Fly `aircraft` under the autopilot for `duration` [s] following `setpoints(t)`."""
+    """Fly `aircraft` under the autopilot for `duration` [s] following `setpoints(t)`; `corrupt`
+    changes what the autopilot measures."""
     autopilot = Autopilot(schedule or GainSchedule.load(SCHEDULE_PATH), gains or TecsGains(), limits or Limits())
     n = int(round(duration / dt))
     plant_rows, ap_rows, sp_rows = [], [], []
@@ -52,7 +56,8 @@ def fly(
         t = i * dt
         outputs = aircraft.outputs()
         sp = setpoints(t)
-        commands = autopilot.update(dt, sp, measurement(outputs))
+        measured = measurement(outputs)
+        commands = autopilot.update(dt, sp, corrupt(t, measured) if corrupt else measured)
         plant_rows.append(list(outputs.values()))
         ap_rows.append([float(x) for x in commands])
         sp_rows.append([sp.altitude, sp.airspeed])

@@ -1,23 +1,29 @@
 """TECS autopilot (standard library only): the paper's pilot behavioural model.
 
 `controller.Autopilot` composes `tecs_core` (outer loop, energy channels), `priority` (SoECP and
-PoECP), `inner_loops` (scheduled throttle and pitch controllers) and `schedule` (the gain table).
+PoECP), `inner_loops` (scheduled throttle and pitch controllers), `schedule` (the gain table) and
+`monitor` (sensor fault detection).
 """
 
 from .controller import Autopilot
+from .monitor import SensorMonitor
 from .schedule import GainSchedule
 from .signals import (
+    FAULT_BIT,
     NORMAL,
     PATH_ON_ELEVATOR,
     SPEED_ON_ELEVATOR,
     Commands,
     Limits,
     Measurement,
+    SensorLimits,
     Setpoint,
     TecsGains,
+    fault_names,
 )
 
 __all__ = [
+    "FAULT_BIT",
     "NORMAL",
     "PATH_ON_ELEVATOR",
     "SPEED_ON_ELEVATOR",
@@ -26,6 +32,9 @@ __all__ = [
     "GainSchedule",
     "Limits",
     "Measurement",
+    "SensorLimits",
+    "SensorMonitor",
     "Setpoint",
     "TecsGains",
+    "fault_names",
 ]

@@ -1,5 +1,20 @@
 """The TECS autopilot: outer loop, TECS core, control priority, envelope protection and the
 scheduled inner loops, composed. `Autopilot.update(dt, setpoint, measurement) -> Commands`.
+
+Sensor faults (monitor.py): every measured signal is checked each step. A faulted signal that has
+an estimate (altitude, airspeed, pitch angle, Mach, thrust, mass, max_thrust) is replaced by it and
+the law flies on. A loop whose own feedback is lost holds its output and the loops after it fly
+on the held value:
+
+- flight_path_angle or airspeed_rate lost: the TECS core (gamma_c, (V_dot/g)_c, theta_c, T_c) is
+  held; the pitch loop holds the pitch attitude theta_c and the throttle loop the thrust T_c;
+- pitch angle and pitch rate both lost: the elevator command is held, and the core;
+- thrust and throttle both lost: the throttle command is held, and the core.
+
+A held loop resumes once its signals are valid again (after the monitor's confirmation time),
+bumpless: its integrator is set so that its output continues from the held value, and so are the
+inner loops after it. An inner loop whose feedback switches between the measurement and its
+estimate (pitch angle, thrust) is re-anchored the same way, so that its command does not step.
 """
 
 from __future__ import annotations
@@ -7,10 +22,14 @@ from __future__ import annotations
 import math
 
 from .inner_loops import PitchLoop, ThrottleLoop
+from .monitor import SensorMonitor
 from .priority import pitch_channel_signals, select_mode
 from .schedule import GainSchedule
-from .signals import G0, NORMAL, Commands, Limits, Measurement, Setpoint, TecsGains
+from .signals import FAULT_BIT, G0, NORMAL, Commands, Limits, Measurement, SensorLimits, Setpoint, TecsGains
 from .tecs_core import EnergyChannel, clamp, outer_loop
+
+_PITCH_FEEDBACK = FAULT_BIT["pitch_angle"] | FAULT_BIT["pitch_rate"]
+_ESTIMATED_INNER = _PITCH_FEEDBACK | FAULT_BIT["thrust"]  # inner-loop feedbacks that have estimates
 
 
 class Autopilot:
@@ -27,10 +46,23 @@ class Autopilot:
         Command and envelope limits.
     hold : tuple
         Elevator [rad] and throttle [1] commands held before the first valid measurement.
+    sensor_limits : SensorLimits
+        Bounds of the sensor fault detection.
     """
 
-    def __init__(self, schedule: GainSchedule, gains: TecsGains, limits: Limits, hold: tuple = (0.0, 0.0)):
+    def __init__(
+        self,
+        schedule: GainSchedule,
+        gains: TecsGains,
+        limits: Limits,
+        hold: tuple = (0.0, 0.0),
+        sensor_limits: SensorLimits | None = None,
+    ):
         self.schedule, self.gains, self.limits = schedule, gains, limits
+        self.monitor = SensorMonitor(sensor_limits or SensorLimits())
+        self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
+        self.sources = 0  # the faulted ones of the inner loops' estimated feedbacks (pitch angle and rate, thrust)
+        self.spacing = None  # time from the previous measurement to the next one [s]; None: same instant
         self.thrust_channel = EnergyChannel()
         self.pitch_channel = EnergyChannel()
         self.throttle_loop = ThrottleLoop()
@@ -38,7 +70,7 @@ class Autopilot:
         self.engaged = False
         self.mode = NORMAL
         self.pitch_base = 0.0  # pitch angle at engagement [rad]
-        self.last: Commands = Commands(hold[0], hold[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NORMAL, False, True)
+        self.last: Commands = Commands(hold[0], hold[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NORMAL, False, True, 0)
 
     def speed_limits(self, m: Measurement) -> tuple[float, float]:
         """Protected airspeed range [m/s]: V_min from the stall speed with a margin, V_max from M_MO."""
@@ -51,8 +83,10 @@ class Autopilot:
         """Engage on a measurement without stepping (at initialization): the commands become the
         measured elevator and throttle. False if the measurement is not valid."""
         if m.problem():
+            self.last = self.last._replace(sensor_fault=SensorMonitor.invalid(m))
             return False
         self._engage(m)
+        self.spacing = None  # the first step's measurement is taken at this same instant
         self.last = self.last._replace(
             elevator=m.elevator,
             throttle=m.throttle,
@@ -62,6 +96,7 @@ class Autopilot:
             thrust=m.thrust,
             airspeed=m.true_airspeed,
             holding=False,
+            sensor_fault=0,
         )
         return True
 
@@ -75,70 +110,123 @@ class Autopilot:
         self.pitch_loop.engage(m.elevator)
         self.mode = NORMAL
         self.engaged = True
+        self.held = [False, False, False]
+        self.sources = 0
+        self.monitor.start(m)
 
     def update(self, dt: float, setpoint: Setpoint, m: Measurement) -> Commands:
         """One control step of `dt` [s].
 
         Raises ValueError (and changes nothing) for a step size that is not finite and positive or a
-        setpoint that is not finite. A measurement that cannot be flown on holds the commands.
+        setpoint that is not finite. Before the first valid measurement the commands are held; after
+        it, sensor faults are handled as the module says.
         """
         if not (dt > 0.0 and math.isfinite(dt)):
             raise ValueError(f"communication step size = {dt} s: it must be finite and positive")
         for name, value in (("altitude_setpoint", setpoint.altitude), ("airspeed_setpoint", setpoint.airspeed)):
             if not math.isfinite(value):
                 raise ValueError(f"{name} = {value} is not finite")
-        if m.problem():
-            self.last = _held(self.last)
-            return self.last
         if not self.engaged:
+            if m.problem():
+                self.last = self.last._replace(holding=True, sensor_fault=SensorMonitor.invalid(m))
+                return self.last
             self._engage(m)
-        k, lim = self.gains, self.limits
-        weight = m.mass * G0
-        gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
-
-        v_min, v_max = self.speed_limits(m)
-        v_c = clamp(setpoint.airspeed, v_min, v_max)
-        h_c = max(setpoint.altitude, lim.min_altitude)
-        gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
-        gamma_floor = -math.inf if m.true_airspeed < v_min else min(gamma_c, 0.0)
+        elif self.spacing is None and not m.problem():
+            self.monitor.start(m)  # taken at the engagement's instant: the reference again
+        else:
+            self.monitor.update(self.spacing or dt, m)
+        self.spacing = dt
+        mon = self.monitor
+        m = mon.used
+        k, lim, last = self.gains, self.limits, self.last
         inner = self.schedule.at(m.true_airspeed, m.altitude)
+        held = self.held
+        sources = mon.faults & _ESTIMATED_INNER
+        if sources != self.sources:  # an inner loop's feedback switches between measured and estimated:
+            held[1] = held[1] or bool((sources ^ self.sources) & _PITCH_FEEDBACK)  # re-anchor it
+            held[2] = held[2] or bool((sources ^ self.sources) & FAULT_BIT["thrust"])
+            self.sources = sources
 
-        mode = select_mode(
-            self.thrust_channel.at_upper,
-            self.thrust_channel.at_lower,
-            gamma_c,
-            gamma,
-            accel,
-            k.k_ecp,
-            m.true_airspeed < v_min,
-            m.true_airspeed > v_max,
-        )
-        if mode != self.mode:
-            _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-            _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-            self.pitch_channel.transfer(old, new, k.k_ep)
-            self.mode = mode
+        if mon.core_ok:
+            weight = m.mass * G0
+            gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
+            v_min, v_max = self.speed_limits(m)
+            v_c = clamp(setpoint.airspeed, v_min, v_max)
+            h_c = max(setpoint.altitude, lim.min_altitude)
+            gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
+            gamma_floor = -math.inf if m.true_airspeed < v_min else min(gamma_c, 0.0)
+            if held[0]:  # resume bumpless: the core's outputs continue from the held T_c and theta_c
+                self.thrust_channel.engage(last.thrust / weight, accel + gamma, k.k_tp, keep_flags=True)
+                _, feedback = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+                self.pitch_channel.engage((last.pitch - self.pitch_base) / inner["pitch_gain"], feedback, k.k_ep, True)
+                held[0] = False
+                held[1] = held[2] = True  # and the inner loops after it
 
-        thrust_c = weight * self.thrust_channel.update(
-            dt, accel_c + gamma_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
-        )
-        command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-        scale = inner["pitch_gain"]
-        u_lo, u_hi = (lim.min_pitch - self.pitch_base) / scale, (lim.max_pitch - self.pitch_base) / scale
-        pitch_c = self.pitch_base + scale * self.pitch_channel.update(
-            dt, command, feedback, k.k_ep, k.k_ei, min(u_lo, u_hi), max(u_lo, u_hi)
-        )
-        throttle = self.throttle_loop.update(dt, thrust_c, m.thrust, inner["throttle_kp"], inner["throttle_ki"])
-        elevator = self.pitch_loop.update(
-            dt,
-            pitch_c,
-            m.pitch_angle,
-            m.pitch_rate,
-            inner["pitch_kp"],
-            inner["pitch_ki"],
-            inner["pitch_kq"],
-            (lim.elevator_min, lim.elevator_max),
-        )
+            mode = select_mode(
+                self.thrust_channel.at_upper,
+                self.thrust_channel.at_lower,
+                gamma_c,
+                gamma,
+                accel,
+                k.k_ecp,
+                m.true_airspeed < v_min,
+                m.true_airspeed > v_max,
+            )
+            if mode != self.mode:
+                _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+                _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+                self.pitch_channel.transfer(old, new, k.k_ep)
+                self.mode = mode
+
+            thrust_c = weight * self.thrust_channel.update(
+                dt, accel_c + gamma_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
+            )
+            command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+            scale = inner["pitch_gain"]
+            u_lo, u_hi = (lim.min_pitch - self.pitch_base) / scale, (lim.max_pitch - self.pitch_base) / scale
+            pitch_c = self.pitch_base + scale * self.pitch_channel.update(
+                dt, command, feedback, k.k_ep, k.k_ei, min(u_lo, u_hi), max(u_lo, u_hi)
+            )
+            energy_error = (accel + gamma) - (accel_c + gamma_c)
+            distribution_error = (accel - gamma) - (accel_c - gamma_c)
+        else:  # hold the core: the inner loops fly the last pitch and thrust commands
+            held[0] = True
+            gamma_c, accel_c, pitch_c, thrust_c, v_c = (
+                last.flight_path_angle,
+                last.acceleration,
+                last.pitch,
+                last.thrust,
+                last.airspeed,
+            )
+            energy_error, distribution_error = last.energy_rate_error, last.distribution_rate_error
+
+        if mon.throttle_ok:
+            if held[2]:
+                self.throttle_loop.resume(last.throttle, thrust_c, m.thrust, inner["throttle_kp"])
+                held[2] = False
+            throttle = self.throttle_loop.update(dt, thrust_c, m.thrust, inner["throttle_kp"], inner["throttle_ki"])
+        else:
+            held[2] = True
+            throttle = last.throttle
+        if mon.pitch_ok:
+            if held[1]:
+                self.pitch_loop.resume(
+                    last.elevator, pitch_c, m.pitch_angle, m.pitch_rate, inner["pitch_kp"], inner["pitch_kq"]
+                )
+                held[1] = False
+            elevator = self.pitch_loop.update(
+                dt,
+                pitch_c,
+                m.pitch_angle,
+                m.pitch_rate,
+                inner["pitch_kp"],
+                inner["pitch_ki"],
+                inner["pitch_kq"],
+                (lim.elevator_min, lim.elevator_max),
+            )
+        else:
+            held[1] = True
+            elevator = last.elevator
         self.last = Commands(
             elevator=elevator,
             throttle=throttle,
@@ -147,11 +235,12 @@ class Autopilot:
             pitch=pitch_c,
             thrust=thrust_c,
             airspeed=v_c,
-            energy_rate_error=(accel + gamma) - (accel_c + gamma_c),
-            distribution_rate_error=(accel - gamma) - (accel_c - gamma_c),
-            priority=mode,
+            energy_rate_error=energy_error,
+            distribution_rate_error=distribution_error,
+            priority=self.mode,
             thrust_limited=self.thrust_channel.at_upper or self.thrust_channel.at_lower,
-            holding=False,
+            holding=held[0],
+            sensor_fault=mon.faults,
         )
         return self.last
 
@@ -165,6 +254,10 @@ class Autopilot:
             "throttle_integral": self.throttle_loop.integral,
             "pitch_loop": [self.pitch_loop.base, self.pitch_loop.integral],
             "last": list(self.last),
+            "held": list(self.held),
+            "sources": self.sources,
+            "spacing": self.spacing,
+            "monitor": self.monitor.get_state(),
         }
 
     def set_state(self, s: dict) -> None:
@@ -174,8 +267,5 @@ class Autopilot:
         self.throttle_loop.integral = s["throttle_integral"]
         self.pitch_loop.base, self.pitch_loop.integral = s["pitch_loop"]
         self.last = Commands(*s["last"])
-
-
-def _held(last: Commands) -> Commands:
-    """The last commands, marked as held."""
-    return last._replace(holding=True)
+        self.held, self.sources, self.spacing = list(s["held"]), s["sources"], s["spacing"]
+        self.monitor.set_state(s["monitor"])

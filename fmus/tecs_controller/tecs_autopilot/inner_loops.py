@@ -22,6 +22,10 @@ class ThrottleLoop:
     def engage(self, throttle: float) -> None:
         self.integral = throttle
 
+    def resume(self, throttle: float, thrust_command: float, thrust: float, k_p: float) -> None:
+        """After a hold: the next command continues from `throttle`."""
+        self.integral = throttle - k_p * (thrust_command - thrust)
+
     def update(self, dt: float, thrust_command: float, thrust: float, k_p: float, k_i: float) -> float:
         error = thrust_command - thrust
         proportional = k_p * error
@@ -36,6 +40,12 @@ class PitchLoop:
 
     def engage(self, elevator: float) -> None:
         self.base, self.integral = elevator, 0.0
+
+    def resume(
+        self, elevator: float, pitch_command: float, pitch: float, pitch_rate: float, k_p: float, k_q: float
+    ) -> None:
+        """After a hold: the next command continues from `elevator`."""
+        self.base, self.integral = elevator + k_p * (pitch_command - pitch) - k_q * pitch_rate, 0.0
 
     def update(
         self,

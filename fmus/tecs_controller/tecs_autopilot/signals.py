@@ -37,18 +37,53 @@ class Measurement(NamedTuple):
     throttle: float  # engine power setting [1]
 
     def problem(self) -> str:
-        """Why this measurement cannot be flown on ("" if it can): non-finite or physically void."""
-        if not math.isfinite(sum(self)):
-            for name, value in zip(self._fields, self):
-                if not math.isfinite(value):
-                    return f"{name} = {value} is not finite"
-            return "the measurement overflows"
-        if self.true_airspeed < 10.0 or self.mach <= 0.0 or self.mass <= 0.0 or self.max_thrust <= 0.0:
-            return (
-                f"no valid measurement yet (true_airspeed = {self.true_airspeed}, mach = {self.mach}, "
-                f"mass = {self.mass}, max_thrust = {self.max_thrust})"
-            )
+        """Why this measurement cannot be flown on ("" if it can): a signal not finite or outside
+        its physical range (the autopilot's engagement needs every signal)."""
+        for name, value in zip(self._fields, self):
+            reason = range_problem(name, value)
+            if reason:
+                return f"{name} = {value} {reason}"
         return ""
+
+
+# What no sensor of a flying Citation can read (a wider range than the aircraft's envelope; SI).
+# A value outside is a fault of that signal. The true airspeed's 10 m/s, mach > 0, mass > 0 and
+# max_thrust > 0 also tell fmpy's zeros before the first step from a measurement.
+PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
+    "altitude": (-1000.0, 25000.0),  # [m]: below the Dead Sea shore, above any business jet's ceiling
+    "true_airspeed": (10.0, 350.0),  # [m/s]: Mach 1 at sea level is 340 m/s
+    "flight_path_angle": (-math.pi / 2.0, math.pi / 2.0),  # [rad]
+    "airspeed_rate": (-30.0, 30.0),  # [m/s2]: 3 g
+    "pitch_angle": (-math.pi / 2.0, math.pi / 2.0),  # [rad]
+    "pitch_rate": (-1.0, 1.0),  # [rad/s]: 57 deg/s
+    "mach": (1e-3, 1.5),  # [1]
+    "mass": (1.0, 1e5),  # [kg]
+    "thrust": (-1e3, 1e6),  # [N]: windmilling drag to beyond any business jet's engines
+    "max_thrust": (1.0, 1e6),  # [N]
+    "elevator": (-math.pi / 2.0, math.pi / 2.0),  # [rad]
+    "throttle": (-0.1, 1.1),  # [1]
+}
+
+
+def range_problem(name: str, value: float) -> str:
+    """The empty string if the value can be a reading of the signal, else why not."""
+    if not math.isfinite(value):
+        return "is not finite"
+    low, high = PHYSICAL_RANGES[name]
+    if not low <= value <= high:
+        return f"is outside its physical range [{low:.4g}, {high:.4g}]"
+    return ""
+
+
+# sensor_fault bit k is the k-th measured signal, in the order of Measurement's fields:
+# 1 altitude, 2 true_airspeed, 4 flight_path_angle, 8 airspeed_rate, 16 pitch_angle, 32 pitch_rate,
+# 64 mach, 128 mass, 256 thrust, 512 max_thrust, 1024 elevator, 2048 throttle.
+FAULT_BIT: dict[str, int] = {name: 1 << k for k, name in enumerate(Measurement._fields)}
+
+
+def fault_names(mask: int) -> list[str]:
+    """The measured signals whose bits are set in a sensor_fault mask."""
+    return [name for name, bit in FAULT_BIT.items() if mask & bit]
 
 
 @dataclass(frozen=True)
@@ -80,6 +115,51 @@ class Limits:
     mach_margin: float = 0.02  # V_max = (M_MO - margin) x speed of sound [1]
 
 
+@dataclass(frozen=True)
+class SensorLimits:
+    """Sensor fault detection (monitor.py): how far a measurement may disagree with the physics
+    and with the signals it is redundant with before it is declared faulted. SI.
+
+    The rate bounds are what the aircraft can do, not what this autopilot does (which is 20 to
+    40 times less in the paper's scenarios). The tolerances are where an undetected error stops
+    being harmless: a 2 m altitude error moves gamma_c by K_h 2 m / V = 0.0004 rad.
+    """
+
+    # a faulted signal is used again once it has been valid this long [s]
+    confirmation_time: float = 2.0
+    # a bit-identical signal is frozen once it has not changed this long while its redundant
+    # signal says it moved by more than the tolerance (a sensor updating at 2 Hz or faster is not) [s]
+    freeze_time: float = 0.5
+    # the disagreement of a signal with its integrated rate is forgotten over this time [s]; a rate
+    # offset above tolerance / disagreement_time is detected (0.4 m/s of climb rate, 0.06 m/s2, 0.002 rad/s)
+    disagreement_time: float = 5.0
+    # altitude against its integral of V sin(gamma), per step and over disagreement_time [m]
+    altitude_tolerance: float = 2.0
+    # true airspeed against its integral of airspeed_rate [m/s]: 0.1 % of the cruise speed
+    airspeed_tolerance: float = 0.3
+    # pitch angle against its integral of pitch_rate; the elevator's resolution [rad]
+    pitch_tolerance: float = 0.01
+    # |d gamma/dt| = g |n - cos(gamma)| / V <= 2.5 g / 50 m/s: limit load factor 2.5 (FAR 25) at
+    # the lowest airspeed of the gain schedule [rad/s]
+    max_path_rate: float = 0.5
+    # |d2V/dt2|: thrust from idle to full in 1 s (4.4 m/s3 at 22 kN, 5000 kg), gravity along a
+    # path turning at max_path_rate (4.9 m/s3), drag changing with the angle of attack; twice their sum [m/s3]
+    max_airspeed_jerk: float = 20.0
+    # |dq/dt|: the pitch rate of the limit load at 50 m/s (0.5 rad/s) reached in a quarter second [rad/s2]
+    max_pitch_acceleration: float = 2.0
+    # |d elevator/dt|: beyond any servo's rate (the Citation's: 0.35 rad/s) [rad/s]
+    max_elevator_rate: float = 1.0
+    # |d throttle/dt| and |d thrust/dt| / max_thrust: idle to full thrust in no less than 1 s [1/s]
+    max_spool_rate: float = 1.0
+    # thrust against throttle x max_thrust (the contract defines throttle = thrust / max_thrust),
+    # and the largest step of max_thrust, as a share of max_thrust [1]
+    thrust_tolerance: float = 0.02
+    # the speed of sound true_airspeed / mach per step [m/s]: a Mach error of 0.0017 at Mach 0.54
+    sound_speed_tolerance: float = 1.0
+    # the largest step of the measured mass [kg] (fuel burns at 0.34 kg/s at most here)
+    mass_tolerance: float = 10.0
+
+
 class Commands(NamedTuple):
     """The autopilot's commands and the diagnostics behind them (a NamedTuple: one per step)."""
 
@@ -94,4 +174,5 @@ class Commands(NamedTuple):
     distribution_rate_error: float  # L_dot - L_dot_c [1]
     priority: int  # NORMAL, SPEED_ON_ELEVATOR or PATH_ON_ELEVATOR
     thrust_limited: bool  # the thrust integrator is at its upper or lower clamp
-    holding: bool  # no valid measurement: the commands are held
+    holding: bool  # the TECS core is held (no valid measurement yet, or a sensor fault it needs)
+    sensor_fault: int  # bitmask of the faulted measured signals (FAULT_BIT)

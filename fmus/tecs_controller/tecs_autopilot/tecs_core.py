@@ -47,10 +47,12 @@ class EnergyChannel:
         self.at_upper = False  # the integral sits at the clamp that keeps u <= hi
         self.at_lower = False
 
-    def engage(self, output: float, feedback: float, k_p: float) -> None:
-        """Start bumpless: u = output at this feedback."""
+    def engage(self, output: float, feedback: float, k_p: float, keep_flags: bool = False) -> None:
+        """Start bumpless: u = output at this feedback. keep_flags: resume after a hold, the clamp
+        flags (hence the control priority) as they were."""
         self.integral = output - k_p * feedback
-        self.at_upper = self.at_lower = False
+        if not keep_flags:
+            self.at_upper = self.at_lower = False
 
     def transfer(self, old_feedback: float, new_feedback: float, k_p: float) -> None:
         """Change the feedback signal without a jump in u (bumpless mode switch)."""
