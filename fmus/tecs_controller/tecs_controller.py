@@ -3,17 +3,30 @@ tecs_autopilot, the FMI plumbing and the variables in the generated `tecs_contro
 
 The gain schedule is read once, at instantiation, from the FMU's resources. The autopilot engages
 on its first valid measurement (at initialization if the master sets its inputs then) and holds
-its commands until it has one.
+its commands until it has one. A sensor fault's onset and end are logged once each (warning),
+naming the signal.
 """
 
 from dataclasses import fields
 from pathlib import Path
 
-from tecs_autopilot import Autopilot, Commands, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_autopilot import (
+    Autopilot,
+    Commands,
+    GainSchedule,
+    Limits,
+    Measurement,
+    SensorLimits,
+    Setpoint,
+    TecsGains,
+    fault_names,
+)
+from tecs_autopilot.monitor import FLOWN_ON
 from tecs_controller_interface import VARIABLES, InterfaceSlave
 
 _GAIN_FIELDS = [f.name for f in fields(TecsGains)]
 _LIMIT_FIELDS = [f.name for f in fields(Limits)]
+_SENSOR_FIELDS = [f.name for f in fields(SensorLimits)]
 _MEASURED = Measurement._fields
 _COMMANDS = {  # output name: Commands field, in the order of the Commands fields
     "elevator_command": "elevator",
@@ -28,6 +41,7 @@ _COMMANDS = {  # output name: Commands field, in the order of the Commands field
     "control_priority": "priority",
     "thrust_limited": "thrust_limited",
     "holding": "holding",
+    "sensor_fault": "sensor_fault",
 }
 assert list(_COMMANDS.values()) == list(Commands._fields), "outputs must follow the Commands fields"
 
@@ -51,6 +65,7 @@ class TecsController(InterfaceSlave):
             TecsGains(**{k: float(p[k]) for k in _GAIN_FIELDS}),
             Limits(**{k: float(p[k]) for k in _LIMIT_FIELDS}),
             hold=(float(p["hold_elevator_command"]), float(p["hold_throttle_command"])),
+            sensor_limits=SensorLimits(**{k: float(p[k]) for k in _SENSOR_FIELDS}),
         )
         self.autopilot.engage(self._measurement())
         self._publish()
@@ -65,15 +80,30 @@ class TecsController(InterfaceSlave):
     def advance(self, current_time: float, step_size: float) -> list:
         p = self.values
         measurement = self._measurement()
-        was_holding = self.autopilot.last.holding
-        self.autopilot.update(step_size, Setpoint(p["altitude_setpoint"], p["airspeed_setpoint"]), measurement)
+        autopilot = self.autopilot
+        engaged, before = autopilot.engaged, autopilot.last
+        autopilot.update(step_size, Setpoint(p["altitude_setpoint"], p["airspeed_setpoint"]), measurement)
         self._publish()
-        holding = self.autopilot.last.holding
-        if holding == was_holding:
-            return []
-        if holding:
-            return [f"commands held: {measurement.problem()}"]
-        return ["valid measurement: the autopilot flies"]
+        after = autopilot.last
+        if not engaged:  # before the first valid measurement: said when the commands start or stop being held
+            if after.holding == before.holding:
+                return []
+            return (
+                [f"commands held: {measurement.problem()}"]
+                if after.holding
+                else ["valid measurement: the autopilot flies"]
+            )
+        notes = []
+        if after.sensor_fault != before.sensor_fault:
+            reasons = autopilot.monitor.reasons()
+            for name in fault_names(after.sensor_fault & ~before.sensor_fault):
+                notes.append(f"sensor fault of {name}: {reasons[name]}; {FLOWN_ON[name]}")
+            for name in fault_names(before.sensor_fault & ~after.sensor_fault):
+                notes.append(f"sensor fault of {name} ended: valid again, flown on its measurement")
+        if after.holding != before.holding:
+            held = "TECS core held: the pitch loop holds pitch_command, the throttle loop thrust_command"
+            notes.append(held if after.holding else "TECS core resumes, bumpless")
+        return notes
 
     def model_state(self) -> dict:
         return self.autopilot.get_state()

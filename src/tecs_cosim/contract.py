@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
 from citation_plant.data import CITATION_II
-from tecs_autopilot.signals import Limits, Measurement, TecsGains
+from tecs_autopilot.signals import FAULT_BIT, Limits, Measurement, SensorLimits, TecsGains
 
 # FMI unit name -> (declared type name, SI base-unit exponents)
 UNITS: dict[str, tuple[str, dict[str, int]]] = {
@@ -30,6 +30,7 @@ UNITS: dict[str, tuple[str, dict[str, int]]] = {
     "1/s": ("Frequency", {"s": -1}),
     "s": ("Time", {"s": 1}),
     "rad/s2": ("AngularAcceleration", {"rad": 1, "s": -2}),
+    "m/s3": ("Jerk", {"m": 1, "s": -3}),
 }
 
 
@@ -122,7 +123,7 @@ AIRCRAFT3DOF: tuple[Variable, ...] = (
     Variable("ground_distance", "output", "m", "Horizontal distance flown x_E"),
 )
 
-_GAINS, _LIMITS = TecsGains(), Limits()
+_GAINS, _LIMITS, _SENSOR_LIMITS = TecsGains(), Limits(), SensorLimits()
 
 
 def _gain(field: str, unit: str, description: str) -> Variable:
@@ -131,6 +132,13 @@ def _gain(field: str, unit: str, description: str) -> Variable:
 
 def _limit(field: str, unit: str, description: str) -> Variable:
     return Variable(field, "parameter", unit, description, start=getattr(_LIMITS, field))
+
+
+def _sensor(field: str, unit: str, description: str) -> Variable:
+    return Variable(field, "parameter", unit, f"Sensor faults: {description}", start=getattr(_SENSOR_LIMITS, field))
+
+
+SENSOR_FAULT_BITS = ", ".join(f"{bit} {name}" for name, bit in FAULT_BIT.items())
 
 
 def _measured(name: str) -> Variable:
@@ -164,6 +172,20 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
     _limit("mach_margin", "1", "Protected maximum airspeed: Mach M_MO minus this margin"),
     Variable("hold_elevator_command", "parameter", "rad", "Elevator command before a valid measurement", start=0.0),
     Variable("hold_throttle_command", "parameter", "1", "Throttle command before a valid measurement", start=0.0),
+    _sensor("confirmation_time", "s", "a faulted signal is used again once it has been valid this long"),
+    _sensor("freeze_time", "s", "bit-identical this long while a redundant signal says it moved: frozen"),
+    _sensor("disagreement_time", "s", "memory of the disagreement between a signal and its integrated rate"),
+    _sensor("altitude_tolerance", "m", "altitude against the integral of V sin(gamma)"),
+    _sensor("airspeed_tolerance", "m/s", "true airspeed against the integral of airspeed_rate"),
+    _sensor("pitch_tolerance", "rad", "pitch angle against the integral of pitch_rate; elevator resolution"),
+    _sensor("max_path_rate", "rad/s", "largest rate of change of the flight path angle"),
+    _sensor("max_airspeed_jerk", "m/s3", "largest rate of change of airspeed_rate"),
+    _sensor("max_pitch_acceleration", "rad/s2", "largest rate of change of the pitch rate"),
+    _sensor("max_elevator_rate", "rad/s", "largest rate of the elevator"),
+    _sensor("max_spool_rate", "1/s", "largest rate of the throttle and of thrust / max_thrust"),
+    _sensor("thrust_tolerance", "1", "thrust against throttle x max_thrust, and max_thrust's step, per max_thrust"),
+    _sensor("sound_speed_tolerance", "m/s", "largest step of the speed of sound true_airspeed / mach"),
+    _sensor("mass_tolerance", "kg", "largest step of the measured mass"),
     Variable("elevator_command", "output", "rad", "Elevator command"),
     Variable("throttle_command", "output", "1", "Throttle command"),
     Variable("flight_path_angle_command", "output", "rad", "Flight path angle command gamma_c"),
@@ -175,7 +197,20 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
     Variable("distribution_rate_error", "output", "1", "Energy distribution rate error L_dot - L_dot_c"),
     Variable("control_priority", "output", "", "Control priority: 0 normal, 1 SoECP, 2 PoECP", type="Integer"),
     Variable("thrust_limited", "output", "", "The thrust integrator is at full thrust or idle", type="Boolean"),
-    Variable("holding", "output", "", "No valid measurement: the commands are held", type="Boolean"),
+    Variable(
+        "holding",
+        "output",
+        "",
+        "The TECS core is held: no valid measurement yet, or a sensor it cannot do without is faulted",
+        type="Boolean",
+    ),
+    Variable(
+        "sensor_fault",
+        "output",
+        "",
+        f"Faulted measured signals, the sum of: {SENSOR_FAULT_BITS} (0: none)",
+        type="Integer",
+    ),
 )
 
 SETPOINT_SEGMENTS = 6  # steps or ramps per setpoint channel

@@ -64,18 +64,67 @@ def test_holds_its_commands_on_zero_inputs_then_engages(controller):
     assert inst.get("throttle_command")[0] == pytest.approx(aircraft.trim_point.throttle, abs=1e-9)
 
 
-def test_a_lost_measurement_holds_the_commands_and_says_so(controller):
+def _sensor_fault(inst) -> int:
+    return inst.slave.getInteger([inst.vr["sensor_fault"]])[0]
+
+
+CONFIRMATION_STEPS = int(round(2.0 / 0.02))  # the default confirmation_time over the step size
+RETURN_STEPS = 2  # a signal back from NaN: no step bound and no rate integral until two valid samples
+
+
+def _warnings(inst, text: str) -> list[str]:
+    return [line for line in inst.log if line.startswith("[WARNING]") and text in line]
+
+
+def test_a_lost_flight_path_angle_holds_the_core_and_says_so_once(controller):
+    """The TECS core needs gamma: its pitch and thrust commands are held, the inner loops fly them."""
+    outputs = Aircraft().outputs()
+    inst = controller(outputs)
+    inst.step()
+    held = inst.get("pitch_command", "thrust_command")
+    inst.set(flight_path_angle=math.nan)
+    for _ in range(10):
+        assert inst.step() == 0
+        assert _holding(inst)
+        assert _sensor_fault(inst) == 4  # the flight_path_angle bit
+        assert inst.get("pitch_command", "thrust_command") == held
+    onsets = _warnings(inst, "sensor fault of flight_path_angle:")
+    assert len(onsets) == 1 and "not finite" in onsets[0], inst.log
+    assert len(_warnings(inst, "TECS core held")) == 1
+    inst.set(flight_path_angle=outputs["flight_path_angle"])
+    for _ in range(CONFIRMATION_STEPS):
+        inst.step()
+    assert _sensor_fault(inst) == 4, "cleared before it has been valid for the confirmation time"
+    for _ in range(RETURN_STEPS):  # the first samples back are compared with the NaN ones
+        inst.step()
+    assert _sensor_fault(inst) == 0 and not _holding(inst)
+    assert len(_warnings(inst, "sensor fault of flight_path_angle ended")) == 1
+    assert len(_warnings(inst, "TECS core resumes")) == 1
+
+
+def test_a_lost_airspeed_is_flown_on_its_estimate_and_said_once(controller):
     outputs = Aircraft().outputs()
     inst = controller(outputs)
     inst.step()
     before = inst.get("elevator_command", "throttle_command")
     inst.set(true_airspeed=math.nan)
-    assert inst.step() == 0
-    assert _holding(inst)
-    assert inst.get("elevator_command", "throttle_command") == before
-    assert any("held" in line and "true_airspeed" in line for line in inst.log)
+    for _ in range(10):
+        assert inst.step() == 0
+        assert not _holding(inst)
+        assert _sensor_fault(inst) == 2  # the true_airspeed bit
+    # flown on the integral of airspeed_rate from the trim: the commands stay at the trim
+    assert inst.get("elevator_command", "throttle_command") == pytest.approx(before, abs=1e-9)
+    assert len(_warnings(inst, "sensor fault of true_airspeed:")) == 1
+    assert not _warnings(inst, "TECS core")
     inst.set(true_airspeed=outputs["true_airspeed"])
-    assert inst.step() == 0 and not _holding(inst)
+    for _ in range(CONFIRMATION_STEPS):
+        inst.step()
+    assert _sensor_fault(inst) == 2
+    for _ in range(RETURN_STEPS):
+        inst.step()
+    assert _sensor_fault(inst) == 0
+    assert len(_warnings(inst, "sensor fault of true_airspeed ended")) == 1
+    assert len(inst.log) == 2, inst.log  # nothing else was said
 
 
 @pytest.mark.parametrize("name", ["altitude_setpoint", "airspeed_setpoint"])

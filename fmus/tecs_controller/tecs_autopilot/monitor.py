@@ -74,6 +74,22 @@ _STEP_BOUNDED = (ALTITUDE, AIRSPEED, PITCH, GAMMA, AIRSPEED_RATE, PITCH_RATE, EL
 _UNITS = ("m", "m/s", "rad", "m/s2", "rad", "rad/s", "", "kg", "N", "N", "rad", "")
 _SLACK = 1e-9  # [s] for comparing accumulated times
 
+# What the autopilot flies on while a signal is faulted (for the log)
+FLOWN_ON = {
+    "altitude": "flown on the last valid altitude plus the integral of V sin(gamma)",
+    "true_airspeed": "flown on the last valid airspeed plus the integral of airspeed_rate",
+    "flight_path_angle": "no estimate: the TECS core cannot run without it",
+    "airspeed_rate": "no estimate: the TECS core cannot run without it",
+    "pitch_angle": "flown on the last valid pitch angle plus the integral of pitch_rate",
+    "pitch_rate": "the pitch damper flown on the pitch angle's rate of change",
+    "mach": "flown on the airspeed over the last valid speed of sound",
+    "mass": "flown on the last valid mass",
+    "thrust": "the throttle loop flown on throttle x max_thrust",
+    "max_thrust": "flown on the last valid max_thrust",
+    "elevator": "not needed in flight",
+    "throttle": "not needed in flight",
+}
+
 
 class _Pair:
     """A signal x and its rate: the redundancy bookkeeping."""
