@@ -32,6 +32,14 @@ def test_scenario_meets_its_requirements(results, name):
     assert not failed, "; ".join(failed)
 
 
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_no_sensor_fault_is_detected_in_the_papers_scenarios(results, name):
+    result = results(name)
+    assert result["autopilot.sensor_fault"].max() == 0
+    assert result["autopilot.holding"].max() == 0
+    assert not [line for line in result.log if "sensor fault" in line]
+
+
 def test_csv_columns_are_component_dot_variable(results):
     result = results("airspeed-step")
     assert result.names[0] == "time"
@@ -59,3 +67,4 @@ def test_requirements_hold_at_other_communication_steps(fmu_dir, step):
         result = Runner(fmu_dir / f"{name}.ssp").run(SCENARIOS[name].stop_time, step)
         failed = [f"{r.name}: {r.value:.4g}" for r in SCENARIOS[name].requirements(result) if not r.passed]
         assert not failed, f"{name} at {step} s: {failed}"
+        assert result["autopilot.sensor_fault"].max() == 0, f"{name} at {step} s: a sensor fault detected"

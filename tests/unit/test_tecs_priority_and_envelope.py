@@ -15,9 +15,11 @@ V0 = 168.6
 
 
 def _fly(altitude_sp, airspeed_sp, duration=400.0, altitude=H0, airspeed=V0):
-    return fly(
+    trace = fly(
         Aircraft(altitude=altitude, true_airspeed=airspeed), lambda t: Setpoint(altitude_sp, airspeed_sp), duration
     )
+    assert trace.autopilot["sensor_fault"].max() == 0, "a sensor fault detected in a fault-free flight"
+    return trace
 
 
 def _bounded_integrators(trace):

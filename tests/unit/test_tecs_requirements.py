@@ -26,9 +26,14 @@ def settling_time(t, y, target, band):
     return np.inf if last == len(t) - 1 else t[last + 1] - STEP_TIME
 
 
+def no_sensor_fault(trace):
+    assert trace.autopilot["sensor_fault"].max() == 0, "a sensor fault detected in a fault-free flight"
+
+
 def speed_step(altitude, airspeed, mass):
     aircraft = Aircraft(altitude=altitude, true_airspeed=airspeed, mass=mass)
     trace = fly(aircraft, lambda t: Setpoint(altitude, airspeed + (2.0 if t >= STEP_TIME else 0.0)), DURATION)
+    no_sensor_fault(trace)
     p = trace.plant
     return (
         np.abs(p["altitude"] - altitude).max(),
@@ -40,6 +45,7 @@ def speed_step(altitude, airspeed, mass):
 def altitude_step(altitude, airspeed, mass):
     aircraft = Aircraft(altitude=altitude, true_airspeed=airspeed, mass=mass)
     trace = fly(aircraft, lambda t: Setpoint(altitude + (10.0 if t >= STEP_TIME else 0.0), airspeed), DURATION)
+    no_sensor_fault(trace)
     p = trace.plant
     return (
         np.abs(p["true_airspeed"] - airspeed).max(),

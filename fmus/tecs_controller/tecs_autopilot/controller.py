@@ -14,7 +14,8 @@ on the held value:
 A held loop resumes once its signals are valid again (after the monitor's confirmation time),
 bumpless: its integrator is set so that its output continues from the held value, and so are the
 inner loops after it. An inner loop whose feedback switches between the measurement and its
-estimate (pitch angle, thrust) is re-anchored the same way, so that its command does not step.
+estimate (pitch angle, pitch rate, thrust, max_thrust) is re-anchored the same way, so that its
+command does not step.
 """
 
 from __future__ import annotations
@@ -28,8 +29,10 @@ from .schedule import GainSchedule
 from .signals import FAULT_BIT, G0, NORMAL, Commands, Limits, Measurement, SensorLimits, Setpoint, TecsGains
 from .tecs_core import EnergyChannel, clamp, outer_loop
 
+# the estimated signals that switch an inner loop's feedback (max_thrust: the thrust command's clamp)
 _PITCH_FEEDBACK = FAULT_BIT["pitch_angle"] | FAULT_BIT["pitch_rate"]
-_ESTIMATED_INNER = _PITCH_FEEDBACK | FAULT_BIT["thrust"]  # inner-loop feedbacks that have estimates
+_THRUST_FEEDBACK = FAULT_BIT["thrust"] | FAULT_BIT["max_thrust"]
+_ESTIMATED_INNER = _PITCH_FEEDBACK | _THRUST_FEEDBACK
 
 
 class Autopilot:
@@ -61,7 +64,7 @@ class Autopilot:
         self.schedule, self.gains, self.limits = schedule, gains, limits
         self.monitor = SensorMonitor(sensor_limits or SensorLimits())
         self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
-        self.sources = 0  # the faulted ones of the inner loops' estimated feedbacks (pitch angle and rate, thrust)
+        self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates
         self.spacing = None  # time from the previous measurement to the next one [s]; None: same instant
         self.thrust_channel = EnergyChannel()
         self.pitch_channel = EnergyChannel()
@@ -144,7 +147,7 @@ class Autopilot:
         sources = mon.faults & _ESTIMATED_INNER
         if sources != self.sources:  # an inner loop's feedback switches between measured and estimated:
             held[1] = held[1] or bool((sources ^ self.sources) & _PITCH_FEEDBACK)  # re-anchor it
-            held[2] = held[2] or bool((sources ^ self.sources) & FAULT_BIT["thrust"])
+            held[2] = held[2] or bool((sources ^ self.sources) & _THRUST_FEEDBACK)
             self.sources = sources
 
         if mon.core_ok:

@@ -1,0 +1,352 @@
+"""Sensor faults in flight, flown in-process: a measurement that freezes, jumps or turns NaN for a
+while, injected between the plant and the autopilot (`closed_loop.fly(..., corrupt=...)`).
+
+Each fault is flown during a manoeuvre, where the signals move (a freeze in steady flight is
+harmless and not detected until the aircraft moves), and compared with the same manoeuvre flown
+without the fault. The deviations stated are from that fault-free flight.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from citation_plant import CITATION_II, Aircraft
+from citation_plant.aircraft import DEFAULT_AIRSPEED
+from citation_plant.performance import stall_speed
+from tecs_autopilot import (
+    FAULT_BIT,
+    Autopilot,
+    GainSchedule,
+    Limits,
+    Measurement,
+    SensorLimits,
+    SensorMonitor,
+    Setpoint,
+    TecsGains,
+    fault_names,
+)
+from tecs_cosim.closed_loop import SCHEDULE_PATH, fly, measurement
+
+DT = 0.02
+H0, V0 = 7000.0, DEFAULT_AIRSPEED
+DURATION = 200.0  # the fault-free flights are within 0.22 m and 0.024 m/s of their setpoints by then
+FAULT = 10.0  # duration of the faults [s]
+CONFIRMATION = SensorLimits().confirmation_time
+LIMITS = Limits()
+
+
+def climb(t: float) -> Setpoint:
+    """+300 m from 10 s: a climb at up to 9 m/s."""
+    return Setpoint(H0 + (300.0 if t >= 10.0 else 0.0), V0)
+
+
+def accelerate(t: float) -> Setpoint:
+    """+10 m/s from 10 s: an acceleration at up to 0.3 m/s2."""
+    return Setpoint(H0, V0 + (10.0 if t >= 10.0 else 0.0))
+
+
+MANOEUVRES = {"climb": climb, "accelerate": accelerate}
+
+
+def corrupted(signals: tuple, kind: str, start: float, end: float, amount: float = 0.0):
+    """A sensor fault of `signals` over [start, end): 'freeze' (the value at start), 'jump' (+amount), 'nan'."""
+    frozen = {}
+
+    def corrupt(t: float, m: Measurement) -> Measurement:
+        if not start <= t < end:
+            return m
+        if kind == "freeze":
+            for name in signals:
+                frozen.setdefault(name, getattr(m, name))
+            return m._replace(**frozen)
+        if kind == "jump":
+            return m._replace(**{name: getattr(m, name) + amount for name in signals})
+        return m._replace(**dict.fromkeys(signals, math.nan))
+
+    return corrupt
+
+
+@pytest.fixture(scope="module")
+def reference():
+    flights = {}
+
+    def get(manoeuvre: str):
+        if manoeuvre not in flights:
+            flights[manoeuvre] = fly(Aircraft(altitude=H0, true_airspeed=V0), MANOEUVRES[manoeuvre], DURATION)
+        return flights[manoeuvre]
+
+    return get
+
+
+def _steps(trace, name):
+    return np.abs(np.diff(trace.autopilot[name]))
+
+
+def _check_safe(trace):
+    """Commands finite and within their limits, the aircraft inside its envelope."""
+    ap, p = trace.autopilot, trace.plant
+    for name in ("elevator", "throttle", "pitch", "thrust"):
+        assert np.isfinite(ap[name]).all(), name
+    assert ap["elevator"].min() >= LIMITS.elevator_min and ap["elevator"].max() <= LIMITS.elevator_max
+    assert ap["throttle"].min() >= 0.0 and ap["throttle"].max() <= 1.0
+    assert ap["pitch"].min() >= LIMITS.min_pitch - 1e-12 and ap["pitch"].max() <= LIMITS.max_pitch + 1e-12
+    every = 50  # 1 s
+    ratio = min(
+        p["true_airspeed"][i] / stall_speed(CITATION_II, p["altitude"][i], p["mass"][i])
+        for i in range(0, len(trace.time), every)
+    )
+    assert ratio >= LIMITS.stall_margin - 0.05, f"airspeed {ratio:.3f} x the 1-g stall speed"
+    assert p["mach"].max() <= LIMITS.max_operating_mach
+
+
+# signals, kind, manoeuvre, start [s], amount, the TECS core held, latest detection after the
+# onset [s] (None: not detected), largest deviation from the fault-free flight: altitude [m],
+# airspeed [m/s]. A NaN and a jump are detected at the first sample and flown alike; both are
+# flown for the signals the outer loop and the core need, one of them for the others.
+CASES = [
+    (("altitude",), "freeze", "climb", 30.0, 0.0, False, 0.6, 0.01, 0.001),
+    (("altitude",), "jump", "climb", 30.0, 50.0, False, 0.0, 0.01, 0.001),
+    (("altitude",), "nan", "climb", 30.0, 0.0, False, 0.0, 0.01, 0.001),
+    (("true_airspeed",), "freeze", "accelerate", 20.0, 0.0, False, 1.5, 0.02, 0.002),
+    (("true_airspeed",), "jump", "accelerate", 20.0, 10.0, False, 0.0, 0.01, 0.001),
+    (("true_airspeed",), "nan", "accelerate", 20.0, 0.0, False, 0.0, 0.01, 0.001),
+    (("flight_path_angle",), "freeze", "climb", 30.0, 0.0, False, None, 0.2, 0.01),
+    (("flight_path_angle",), "jump", "climb", 30.0, 0.1, True, 0.0, 2.5, 0.15),
+    (("flight_path_angle",), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.15),
+    (("airspeed_rate",), "freeze", "accelerate", 12.0, 0.0, True, 3.5, 6.0, 0.7),
+    (("airspeed_rate",), "jump", "accelerate", 20.0, 1.0, True, 0.0, 3.0, 0.15),
+    (("airspeed_rate",), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.15),
+    (("pitch_angle",), "freeze", "climb", 10.0, 0.0, False, 2.0, 2.5, 0.15),
+    (("pitch_angle",), "jump", "climb", 30.0, 0.1, False, 0.0, 0.01, 0.001),
+    (("pitch_rate",), "freeze", "climb", 10.0, 0.0, False, 3.0, 0.2, 0.01),
+    (("pitch_rate",), "nan", "climb", 10.0, 0.0, False, 0.0, 0.05, 0.003),
+    (("mach",), "freeze", "accelerate", 20.0, 0.0, False, 3.0, 0.01, 0.001),
+    (("mach",), "jump", "accelerate", 20.0, 0.05, False, 0.0, 0.01, 0.001),
+    (("thrust",), "freeze", "accelerate", 10.0, 0.0, False, 1.0, 0.2, 0.03),
+    (("throttle",), "freeze", "accelerate", 10.0, 0.0, False, 1.5, 0.01, 0.001),
+    (("max_thrust",), "jump", "accelerate", 20.0, 3000.0, False, 0.0, 0.1, 0.015),
+    (("mass",), "jump", "accelerate", 20.0, 500.0, False, 0.0, 0.01, 0.001),
+    (("elevator",), "nan", "climb", 30.0, 0.0, False, 0.0, 0.01, 0.001),
+    # a signal and its rate at once: no estimate left for one loop; the rate returns first (on its
+    # own checks), then the signal against it, each after the confirmation time
+    (("altitude", "flight_path_angle"), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.15),
+    (("pitch_angle", "pitch_rate"), "nan", "climb", 30.0, 0.0, True, 0.0, 3.0, 0.15),
+    (("thrust", "throttle"), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.15),
+]
+
+
+SEQUENTIAL = {("altitude", "flight_path_angle"), ("pitch_angle", "pitch_rate")}
+
+
+def _id(case):
+    return f"{'+'.join(case[0])}-{case[1]}-{case[2]}"
+
+
+@pytest.mark.parametrize(
+    ("signals", "kind", "manoeuvre", "start", "amount", "holds", "latency", "max_dh", "max_dv"),
+    CASES,
+    ids=[_id(c) for c in CASES],
+)
+def test_sensor_fault_is_detected_flown_safely_and_recovered(
+    reference, signals, kind, manoeuvre, start, amount, holds, latency, max_dh, max_dv
+):
+    end = start + FAULT
+    ref = reference(manoeuvre)
+    trace = fly(
+        Aircraft(altitude=H0, true_airspeed=V0),
+        MANOEUVRES[manoeuvre],
+        DURATION,
+        corrupt=corrupted(signals, kind, start, end, amount),
+    )
+    t, ap = trace.time, trace.autopilot
+    mask = ap["sensor_fault"].astype(int)
+    flagged = mask != 0
+    dh = np.abs(trace.plant["altitude"] - ref.plant["altitude"])
+    dv = np.abs(trace.plant["true_airspeed"] - ref.plant["true_airspeed"])
+    on = np.nonzero(flagged)[0]
+    detected = t[on[0]] - start if len(on) else None
+    cleared = t[on[-1] + 1] - end if len(on) else None
+    print(
+        f"\n{'+'.join(signals)} {kind} for {FAULT:g} s ({manoeuvre}): detected after {detected} s, cleared "
+        f"{cleared} s after it ended, TECS core held {ap['holding'].sum() * DT:.2f} s; deviation from the "
+        f"fault-free flight: altitude {dh.max():.3g} m, airspeed {dv.max():.3g} m/s; at the end "
+        f"{dh[-1]:.2g} m, {dv[-1]:.2g} m/s"
+    )
+
+    # the diagnostic names the signals, and only them
+    named = {name for value in set(mask.tolist()) for name in fault_names(value)}
+    if latency is None:
+        assert not flagged.any(), f"a fault that changes nothing was flagged: {named}"
+    else:
+        assert named == set(signals), named
+        assert detected is not None and 0.0 <= detected <= latency + 1e-9
+        during = (t >= start + latency) & (t < end)
+        bits = sum(FAULT_BIT[name] for name in signals)
+        assert (mask[during] == bits).all(), "the diagnostic must say it for the whole fault"
+        # cleared once valid in confirmation_time / DT samples in a row (a jumped or NaN value is
+        # never valid; a frozen one may be, when it happens to agree with the truth)
+        recovery = CONFIRMATION * (2 if signals in SEQUENTIAL else 1)
+        assert cleared <= recovery + 3 * DT
+        if kind != "freeze":
+            assert cleared >= recovery - DT - 1e-9
+    # the safe command
+    held = ap["holding"] > 0.5
+    if holds:
+        assert held[(t >= start + detected) & (t < end)].all()
+        assert not held[t >= end + cleared].any()
+    else:
+        assert not held.any()
+    _check_safe(trace)
+    assert dh.max() <= max_dh, f"altitude deviation {dh.max():.3g} m"
+    assert dv.max() <= max_dv, f"airspeed deviation {dv.max():.3g} m/s"
+    # bumpless: around the recovery no command steps more than anywhere in the fault-free flight
+    if latency is not None:
+        near = slice(int(round((end + cleared) / DT)) - 2, int(round((end + cleared + 1.0) / DT)))
+        for name in ("elevator", "throttle"):
+            assert _steps(trace, name)[near].max() <= _steps(ref, name).max(), name
+    # back to the setpoints, on the fault-free flight's path
+    sp = MANOEUVRES[manoeuvre](DURATION)
+    assert abs(trace.plant["altitude"][-1] - sp.altitude) < 0.5
+    assert abs(trace.plant["true_airspeed"][-1] - sp.airspeed) < 0.05
+    assert dh[-1] < 0.05 and dv[-1] < 0.005
+
+
+LONG = 60.0  # [s]
+
+
+@pytest.mark.parametrize(
+    ("signals", "kind", "manoeuvre", "start", "max_dh", "max_dv"),
+    [
+        (("altitude",), "freeze", "climb", 30.0, 0.01, 0.001),
+        (("true_airspeed",), "nan", "accelerate", 20.0, 0.01, 0.001),
+        (("pitch_rate",), "nan", "climb", 30.0, 0.01, 0.001),
+        (("flight_path_angle",), "nan", "climb", 30.0, 60.0, 1.0),
+        (("airspeed_rate",), "nan", "accelerate", 20.0, 20.0, 2.0),
+    ],
+    ids=lambda v: v if isinstance(v, str) else None,
+)
+def test_a_long_fault_is_flown_on_the_estimate_or_the_held_core(
+    reference, signals, kind, manoeuvre, start, max_dh, max_dv
+):
+    """60 s: an estimate flies as well as the sensor (this plant has no sensor errors); a held core
+    holds the pitch attitude and the thrust, and the manoeuvre goes on until the signal returns."""
+    ref = reference(manoeuvre)
+    trace = fly(
+        Aircraft(altitude=H0, true_airspeed=V0),
+        MANOEUVRES[manoeuvre],
+        DURATION,
+        corrupt=corrupted(signals, kind, start, start + LONG),
+    )
+    dh = np.abs(trace.plant["altitude"] - ref.plant["altitude"])
+    dv = np.abs(trace.plant["true_airspeed"] - ref.plant["true_airspeed"])
+    print(
+        f"\n{'+'.join(signals)} {kind} for {LONG:g} s ({manoeuvre}): deviation from the fault-free flight "
+        f"{dh.max():.3g} m, {dv.max():.3g} m/s"
+    )
+    assert set(fault_names(int(trace.autopilot["sensor_fault"].max()))) == set(signals)
+    assert trace.autopilot["sensor_fault"][-1] == 0
+    _check_safe(trace)
+    assert dh.max() <= max_dh and dv.max() <= max_dv
+    assert dh[-1] < 0.5 and dv[-1] < 0.05
+
+
+TRIMS = [
+    pytest.param(7000.0, DEFAULT_AIRSPEED, 6000.0, id="7 km, M 0.54"),
+    pytest.param(100.0, 120.0, 6713.0, id="sea level, MTOW"),
+    pytest.param(11000.0, 150.0, 5126.0, id="11 km, MZFW"),
+]
+
+
+@pytest.mark.parametrize(("altitude", "airspeed", "mass"), TRIMS)
+def test_no_false_alarm_in_steady_trim(altitude, airspeed, mass):
+    """In an exact trim the signals are bit-identical for minutes: no freeze is declared."""
+    trace = fly(
+        Aircraft(altitude=altitude, true_airspeed=airspeed, mass=mass), lambda t: Setpoint(altitude, airspeed), 300.0
+    )
+    same = np.diff(trace.plant["altitude"]) == 0.0
+    print(f"\n{altitude:.0f} m trim: altitude bit-identical in {same.mean():.0%} of the steps")
+    assert trace.autopilot["sensor_fault"].max() == 0
+    assert trace.autopilot["holding"].max() == 0
+
+
+def _fly_sampled(hz: float):
+    """The climb with altitude and airspeed sensors that update at `hz` (held in between)."""
+    every = int(round(1.0 / (hz * DT)))
+    held = {}
+
+    def corrupt(t, m):
+        i = int(round(t / DT))
+        if i % every == 0:
+            held.update(altitude=m.altitude, true_airspeed=m.true_airspeed)
+        return m._replace(**held)
+
+    return fly(Aircraft(altitude=H0, true_airspeed=V0), climb, 120.0, corrupt=corrupt)
+
+
+def test_a_sensor_updating_at_10_hz_is_not_taken_for_frozen():
+    trace = _fly_sampled(10.0)
+    assert trace.autopilot["sensor_fault"].max() == 0
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.05])
+def test_other_step_sizes_detect_without_false_alarms(dt):
+    trace = fly(
+        Aircraft(altitude=H0, true_airspeed=V0), climb, 80.0, dt=dt, corrupt=corrupted(("altitude",), "nan", 30.0, 35.0)
+    )
+    t, mask = trace.time, trace.autopilot["sensor_fault"]
+    assert (mask[t < 30.0] == 0).all()
+    assert (mask[(t >= 30.0) & (t < 35.0)] == FAULT_BIT["altitude"]).all()
+    assert (mask[t >= 35.0 + CONFIRMATION + 3 * dt] == 0).all()
+
+
+def test_zeros_before_engagement_are_reported_and_held():
+    autopilot = Autopilot(GainSchedule.load(SCHEDULE_PATH), TecsGains(), Limits(), hold=(0.01, 0.3))
+    zeros = measurement(dict.fromkeys(Measurement._fields, 0.0))
+    commands = autopilot.update(DT, Setpoint(H0, V0), zeros)
+    assert commands.holding and (commands.elevator, commands.throttle) == (0.01, 0.3)
+    assert set(fault_names(commands.sensor_fault)) == {"true_airspeed", "mach", "mass", "max_thrust"}
+    commands = autopilot.update(DT, Setpoint(H0, V0), measurement(Aircraft().outputs()))
+    assert not commands.holding and commands.sensor_fault == 0
+
+
+def _faulted_flight():
+    return fly(
+        Aircraft(altitude=H0, true_airspeed=V0),
+        accelerate,
+        60.0,
+        corrupt=corrupted(("true_airspeed", "airspeed_rate"), "freeze", 20.0, 30.0),
+    )
+
+
+def test_the_fast_path_is_the_general_path(monkeypatch):
+    """The monitor's fast path (quiet steps) does exactly what its general path does."""
+    fast = _faulted_flight()
+    monkeypatch.setattr(SensorMonitor, "fast", False)
+    general = _faulted_flight()
+    assert fast.autopilot["sensor_fault"].max() > 0
+    for name, values in fast.autopilot.items():
+        assert np.array_equal(values, general.autopilot[name]), name
+    assert np.array_equal(fast.plant["altitude"], general.plant["altitude"])
+
+
+def test_state_saved_during_a_fault_continues_identically():
+    aircraft = Aircraft(altitude=H0, true_airspeed=V0)
+    autopilot = Autopilot(GainSchedule.load(SCHEDULE_PATH), TecsGains(), Limits())
+    corrupt = corrupted(("altitude", "pitch_rate"), "jump", 5.0, 15.0, 0.3)
+
+    def run(first: int, steps: int):
+        for i in range(first, first + steps):
+            c = autopilot.update(DT, climb(i * DT), corrupt(i * DT, measurement(aircraft.outputs())))
+            aircraft.step(DT, c.elevator, c.throttle)
+        return c
+
+    run(0, 500)  # 10 s: inside the fault
+    assert autopilot.last.sensor_fault
+    saved = json.loads(json.dumps(autopilot.get_state()))  # as the FMU serializes it
+    saved_aircraft = aircraft.get_state()
+    first = run(500, 500)
+    autopilot.set_state(saved)
+    aircraft.set_state(saved_aircraft)
+    assert run(500, 500) == first
