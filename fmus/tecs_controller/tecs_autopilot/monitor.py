@@ -120,7 +120,7 @@ class SensorMonitor:
 
     def __init__(self, limits: SensorLimits):
         self.limits = limits
-        self._bounds_dt, self._bounds = None, []  # the fast path's step bounds, for one step size
+        self._bounds_dt, self._bounds = None, []  # the one-step bounds (_step_bounds) for one step size
         self.start(Measurement._make([1.0] * N))
         self.started = False
 
