@@ -342,6 +342,10 @@ def build_parser() -> argparse.ArgumentParser:
         'interpreter, e.g. eval "$(tecs-cosim host-env)" before running ecos.',
     )
     env_p.set_defaults(func=host_env)
+
+    from .campaign import add_parser as add_campaign_parser
+
+    add_campaign_parser(commands)
     return parser
 
 

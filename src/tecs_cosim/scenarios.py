@@ -83,13 +83,15 @@ def _envelope_requirements(result) -> list[Requirement]:
 
 def _step_requirements(stepped: str, held: str, step: float, limit: float, unit: str):
     """Requirements of a tuning step: the held variable stays within `limit` of trim, the stepped
-    one settles within 5 % of the step before the last 30 s."""
+    one settles within 5 % of the step before the last 30 s. Both are relative to the run's own trim
+    (the held variable's value at t = 0, the stepped one's final setpoint), so that they hold for a
+    run moved to another trim point with `--set` (the campaigns do that)."""
     names = {"altitude": "aircraft.altitude", "airspeed": "aircraft.true_airspeed"}
-    trim = {"altitude": DEFAULT_ALTITUDE, "airspeed": DEFAULT_AIRSPEED}
 
     def requirements(result) -> list[Requirement]:
         t, y, x = result["time"], result[names[stepped]], result[names[held]]
-        settling = settling_time(t, y, trim[stepped] + step, 0.05 * step, STEP_TIME)
+        target = float(result[f"setpoints.{stepped}_setpoint"][-1])
+        settling = settling_time(t, y, target, 0.05 * step, STEP_TIME)
         return [
             Requirement(f"worst {held} deviation from trim", float(np.abs(x - x[0]).max()), limit, "<=", unit),
             Requirement(f"{stepped} settling time (5 % of the step)", settling, t[-1] - STEP_TIME - 30.0, "<=", "s"),
