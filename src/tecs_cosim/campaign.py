@@ -59,7 +59,8 @@ message), `passed` (every requirement of every scenario met), the trim throttle 
 at t = 0, per scenario `<scenario>.<figure>` with `<scenario>.<figure>.passed` for each of its
 requirements (figure: the requirement's name without its parenthesis, as a word list joined by
 `_`), `<scenario>.passed`, `<scenario>.priority_engaged` and `<scenario>.priority_time` (time spent
-in SoECP or PoECP [s]), and the wall times. A rerun of the same command skips every case already
+in SoECP or PoECP [s]), and the wall times. The rows are in the order the cases finished, sorted
+into case order once every case is in. A rerun of the same command skips every case already
 in the table (`--retry-failed` reruns the failed ones), so an interrupted campaign resumes. A case
 is identified by its values and the run settings: change the file and the changed cases are new.
 `<out>/campaign.json` holds the definition and each figure's limit and unit, `<out>/summary.json`
@@ -67,14 +68,15 @@ the summary printed at the end, `<out>/*.png` the heat maps (`campaign_plots.py`
 
 Where it runs
 -------------
-On a `dask.distributed.LocalCluster` of `--workers` processes (one thread each: pythonfmu FMUs
-share one interpreter per process, so instances never share a process's threads) or on the
-scheduler at `--scheduler ADDRESS`, unchanged. The workers open the `.ssp` files by path: on a
-remote cluster the `--dist` folder must be reachable at the same absolute path on every worker,
-and the workers need this package installed. A case that raises is recorded as failed with the
-message; a worker that dies during a case (pythonfmu's exit is not always clean) makes Dask rerun
-the case on another worker, and after `distributed.scheduler.allowed-failures` deaths it is
-recorded as failed.
+On a `dask.distributed.LocalCluster` of `--workers` processes with one thread each, or on the
+scheduler at `--scheduler ADDRESS`, unchanged. All pythonfmu FMUs of a process share its one
+interpreter: a process runs one case at a time (a lock, should a worker have more threads; start
+remote workers with `dask worker ADDRESS --nthreads 1 --nworkers N`). The workers open the `.ssp`
+files by path: on a remote cluster the `--dist` folder must be reachable at the same absolute path
+on every worker (a shared file system), and the workers need this package installed. A case that
+raises is recorded as failed with the message; a worker that dies during a case (pythonfmu's exit
+is not always clean) makes Dask rerun the case on another worker, and after
+`distributed.scheduler.allowed-failures` (3) deaths it is recorded as failed (`KilledWorker`).
 """
 
 from __future__ import annotations
@@ -89,6 +91,7 @@ import os
 import re
 import shlex
 import socket
+import threading
 import time
 import tomllib
 import zipfile
@@ -461,13 +464,22 @@ def trim_figures(result) -> dict:
     }
 
 
+_ONE_CASE_PER_PROCESS = threading.Lock()  # pythonfmu FMUs share the process's interpreter
+
+
 def run_case(task: dict) -> dict:
-    """Run every scenario of one case; never raises for a case's own failure.
+    """Run every scenario of one case; never raises for a case's own failure. One case runs at a
+    time in a process, whatever the number of threads of its Dask worker.
 
     `task`: {"runs": [{"scenario", "ssp", "overrides", "stop_time"}], "step"}. Returns {"row": the
     result columns, "limits": figure column -> limit}; a run that does not finish makes the case
     `failed`, with the message in `error`, and the other scenarios still run.
     """
+    with _ONE_CASE_PER_PROCESS:
+        return _run_case(task)
+
+
+def _run_case(task: dict) -> dict:
     from .runner import Runner
 
     started = time.perf_counter()
@@ -594,6 +606,11 @@ class ResultTable:
             f.flush()
             os.fsync(f.fileno())
 
+    def sort(self, key) -> None:
+        """Rewrite the rows in the order of `key(row)`."""
+        self.rows.sort(key=key)
+        self._rewrite()
+
     def _fields(self, row: dict) -> list[str]:
         return ["" if row.get(c) is None else _text(row[c]) for c in self.columns]
 
@@ -713,7 +730,13 @@ def run_campaign(
     if todo:
         with _client(workers, scheduler) as client:
             startup = time.perf_counter() - started
-            bar = tqdm(total=len(cases), initial=len(cases) - len(todo), unit="case", desc=campaign.name, disable=None)
+            bar = tqdm(
+                total=len(cases),
+                initial=len(cases) - len(todo),
+                unit="case",
+                desc=campaign.name,
+                disable=None if progress else True,
+            )
             failed = 0
             t0 = time.perf_counter()
             futures = {}
@@ -746,6 +769,9 @@ def run_campaign(
                 bar.close()
     recorded = table.done()
     rows = {c.id: recorded[c.id] for c in cases if c.id in recorded}
+    if len(rows) == len(cases):  # complete: in case order (rows of cases no longer in the file last)
+        position = {c.id: c.index for c in cases}
+        table.sort(lambda row: position.get(row["case_id"], len(cases)))
     return CampaignRun(
         campaign.name, cases, rows, limits, ran, len(cases) - len(todo), elapsed, startup, out, interrupted
     )
@@ -938,6 +964,12 @@ def command(args) -> int:
     (out / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n")
     for line in summary_lines(summary):
         print(line)
+    paper = summary.get("paper_requirements") or {}
+    worst = next((c for c in run.cases if c.id == paper.get("worst_case")), None)
+    if worst is not None:
+        values = paper["worst_values"]
+        column = max(values, key=lambda c: _exceedance(values[c], run.limits[c]))
+        print(f"  alone: {run_command(campaign, worst, column.split('.')[0], args.dist)}")
     from .campaign_plots import plot_campaign
 
     for path in plot_campaign(run, out):
