@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize, TwoSlopeNorm  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from .campaign import PAPER_REQUIREMENTS  # noqa: E402
@@ -86,6 +86,15 @@ def _title(fixed: dict) -> str:
     return ", ".join(parts)
 
 
+def _limit_colours(values: np.ndarray, limit: float, comparison: str):
+    """(norm, colour map): diverging at the limit (blue passes, red fails) when the figures reach
+    it; over the figures' range otherwise, so that their spread stays visible."""
+    finite = values[np.isfinite(values)]
+    if len(finite) == 0 or not math.isfinite(limit) or not finite.min() < limit < finite.max():
+        return _norm(values, None), "viridis"
+    return TwoSlopeNorm(limit, float(finite.min()), float(finite.max())), "RdBu_r" if comparison == "<=" else "RdBu"
+
+
 def _norm(values: np.ndarray, limit: float | None):
     finite = values[np.isfinite(values)]
     if limit is not None and math.isfinite(limit):
@@ -109,7 +118,7 @@ def _map(
     fig, axes = plt.subplots(
         lines, columns, figsize=(4.6 * columns + 1.8, 4.4 * lines + 1.2), squeeze=False, layout="constrained"
     )
-    mappable = None
+    mappable, unsettled = None, False
     for ax, (fixed, rows, margin) in zip(axes.flat, panels):
         cells = _cells(rows)
         xs = np.array([r["airspeed"] for r in rows])
@@ -132,6 +141,7 @@ def _map(
             ax.add_collection(collection)
             ax.add_collection(PatchCollection(grey, facecolor=_FAILED_RUN, edgecolor="white", linewidth=0.4))
             ax.add_collection(PatchCollection(never, facecolor="white", edgecolor="0.3", hatch="////", linewidth=0.4))
+            unsettled |= bool(never)
             mappable = collection
         else:
             ok = np.isfinite(vals)
@@ -140,7 +150,7 @@ def _map(
         if failing is not None:
             bad = np.array([bool(failing(r)) for r in rows])
             if bad.any():
-                ax.plot(xs[bad], ys[bad], "x", color="red", ms=5, mew=1.2, label="fails the requirement")
+                ax.plot(xs[bad], ys[bad], "x", color="k", ms=5, mew=1.2, label="fails the requirement")
         _envelope(ax, fixed.get("mass"), margin)
         if cells is not None:
             x_low, x_high = min(c[1] for c in cells), max(c[2] for c in cells)
@@ -163,12 +173,15 @@ def _map(
     handles, labels = list(legend.values()), list(legend)
     handles.append(Rectangle((0, 0), 1, 1, facecolor=_FAILED_RUN))
     labels.append("run failed (no trim, FMU error)")
+    if unsettled:
+        handles.append(Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="0.3", hatch="////"))
+        labels.append("never (not settled)")
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     if mappable is not None:
         bar = fig.colorbar(mappable, ax=axes, shrink=0.9, ticks=ticks)
         bar.set_label(label)
-        if limit is not None and math.isfinite(limit):
-            bar.ax.axhline(limit, color="red", lw=2.0)
+        if limit is not None and math.isfinite(limit) and norm.vmin <= limit <= norm.vmax:
+            bar.ax.axhline(limit, color="k", lw=2.0)
         if names is not None:
             bar.set_ticklabels(names)
     fig.suptitle(title, fontsize=11)
@@ -198,7 +211,7 @@ def plot_campaign(run, out: Path) -> list[Path]:
     for column, limit in sorted(run.limits.items()):
         scenario = column.split(".")[0]
         values = np.array([r.get(column, np.nan) for r in rows], dtype=float)
-        norm = _norm(values, limit["limit"])
+        norm, cmap = _limit_colours(values, limit["limit"], limit["comparison"])
         paths.append(
             _map(
                 out / f"map-{column.replace('.', '-')}.png",
@@ -207,7 +220,7 @@ def plot_campaign(run, out: Path) -> list[Path]:
                 f"{run.name}: {limit['name']} in {scenario} (limit {limit['comparison']} {limit['limit']:g})",
                 f"{limit['name']} [{limit['unit']}]",
                 norm,
-                "viridis",
+                cmap,
                 limit["limit"],
                 lambda r, c=column: r.get(f"{c}.passed") == 0,
             )

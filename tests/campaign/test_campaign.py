@@ -209,7 +209,7 @@ def test_a_tiny_campaign_on_dask_equals_tecs_cosim_run_and_resumes(fmu_dir, tmp_
         row = rows[case.id]
         for k, scenario in enumerate(campaign.scenarios):
             summary, first = _scenario_json(run_command(campaign, case, scenario, fmu_dir), tmp_path / f"{case.id}{k}")
-            assert summary["complete"]
+            assert summary["complete"] and len(summary["requirements"]) == 2
             for r in summary["requirements"]:
                 column = f"{scenario}.{'_'.join(r['name'].split(' (')[0].split())}"
                 value = math.inf if r["value"] is None else r["value"]
