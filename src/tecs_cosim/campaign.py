@@ -75,8 +75,9 @@ remote workers with `dask worker ADDRESS --nthreads 1 --nworkers N`). The worker
 files by path: on a remote cluster the `--dist` folder must be reachable at the same absolute path
 on every worker (a shared file system), and the workers need this package installed. A case that
 raises is recorded as failed with the message; a worker that dies during a case (pythonfmu's exit
-is not always clean) makes Dask rerun the case on another worker, and after
-`distributed.scheduler.allowed-failures` (3) deaths it is recorded as failed (`KilledWorker`).
+is not always clean) makes Dask rerun the case on another worker, up to
+`distributed.scheduler.allowed-failures` (3) times; one death more and it is recorded as failed
+(`KilledWorker`).
 """
 
 from __future__ import annotations
@@ -854,7 +855,7 @@ def summarize(run: CampaignRun) -> dict:
             "limit": f"{limit['comparison']} {limit['limit']:g} {limit['unit']}",
             "cases": len(measured),
             "passed": sum(int(r.get(f"{column}.passed", 0)) for r in measured),
-            "worst": worst[column],
+            "worst": worst[column] if math.isfinite(worst[column]) else None,  # None: never (settled)
             "worst_case": worst["case_id"],
             "worst_at": where(worst),
         }
@@ -893,13 +894,17 @@ def summary_lines(summary: dict) -> list[str]:
         lines.append(f"  failed {n:4d} x {kind}")
     paper = summary.get("paper_requirements")
     if paper:
-        lines.append(f"paper's requirements met in both steps: {paper['met_both']} of {paper['of']} cases")
+        lines.append(
+            f"paper's requirements met in both steps: {paper['met_both']} of {paper['of']} cases "
+            f"({summary['completed']} flown)"
+        )
         if paper["worst_case"]:
             values = ", ".join(f"{k} = {v:.4g}" for k, v in paper["worst_values"].items())
             lines.append(f"  worst case {paper['worst_case']} at {paper['worst_at']}: {values}")
     for column, f in summary["figures"].items():
         lines.append(
-            f"{column}: {f['passed']} of {f['cases']} pass ({f['limit']}); worst {f['worst']:.4g} at {f['worst_at']}"
+            f"{column}: {f['passed']} of {f['cases']} pass ({f['limit']}); "
+            f"worst {'never' if f['worst'] is None else format(f['worst'], '.4g')} at {f['worst_at']}"
         )
     return lines
 
@@ -957,9 +962,11 @@ def command(args) -> int:
     except OSError as error:  # the scheduler cannot be reached, the folder cannot be written
         print(f"error: {error}", file=sys.stderr)
         return 2
-    if run.ran or run.skipped:
-        rate = run.ran / run.elapsed * 60.0 if run.elapsed > 0 else math.nan
+    if run.ran:
+        rate = run.ran / run.elapsed * 60.0
         print(f"ran {run.ran} cases in {run.elapsed:.0f} s ({rate:.1f} cases/min); {run.skipped} already done")
+    else:
+        print(f"nothing to run: the {run.skipped} cases are in {out / TABLE}")
     summary = summarize(run)
     (out / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n")
     for line in summary_lines(summary):

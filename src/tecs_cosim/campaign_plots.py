@@ -61,11 +61,12 @@ def _cells(rows: list[dict]) -> list[tuple[dict, float, float, float, float]] | 
     return cells
 
 
-def _envelope(ax, mass: float | None, stall_margin: float) -> None:
+def _envelope(ax, mass: float | None, stall_margin: float) -> float | None:
+    """Draw the flight envelope at a mass; return its service ceiling [m]."""
     from .climb_design import flight_envelope
 
     if mass is None:
-        return
+        return None
     env = flight_envelope(mass)
     h = np.array(env["altitudes"])
     below = h <= env["ceiling"]
@@ -73,7 +74,8 @@ def _envelope(ax, mass: float | None, stall_margin: float) -> None:
     ax.plot(stall[below], h[below], "k-", lw=1.2, label="1-g stall")
     ax.plot(stall_margin * stall[below], h[below], "k--", lw=1.0, label=f"protection minimum ({stall_margin:g} V_s)")
     ax.plot(np.array(env["mmo"])[below], h[below], "k-.", lw=1.0, label="M_MO")
-    ax.axhline(env["ceiling"], color="k", ls=":", lw=1.0, label=f"service ceiling {env['ceiling']:.0f} m")
+    ax.axhline(env["ceiling"], color="k", ls=":", lw=1.0, label="service ceiling")
+    return env["ceiling"]
 
 
 def _title(fixed: dict) -> str:
@@ -151,7 +153,7 @@ def _map(
             bad = np.array([bool(failing(r)) for r in rows])
             if bad.any():
                 ax.plot(xs[bad], ys[bad], "x", color="k", ms=5, mew=1.2, label="fails the requirement")
-        _envelope(ax, fixed.get("mass"), margin)
+        ceiling = _envelope(ax, fixed.get("mass"), margin)
         if cells is not None:
             x_low, x_high = min(c[1] for c in cells), max(c[2] for c in cells)
             y_high = max(c[4] for c in cells)
@@ -162,7 +164,7 @@ def _map(
         ax.plot(xs, ys, ".", color="k", ms=1.5)
         ax.set_xlabel("true airspeed [m/s]")
         ax.set_ylabel("altitude [m]")
-        ax.set_title(_title(fixed), fontsize=10)
+        ax.set_title(_title(fixed) + (f", service ceiling {ceiling:.0f} m" if ceiling else ""), fontsize=10)
         ax.grid(True, alpha=0.25)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
