@@ -583,12 +583,14 @@ class ResultTable:
         self.columns: list[str] = []
         self.rows: list[dict] = []
         if self.path.exists():
-            with self.path.open(newline="") as f:
-                reader = csv.reader(f)
-                self.columns = next(reader, [])
-                for fields in reader:
-                    if len(fields) == len(self.columns) and fields[0] != "":
-                        self.rows.append({c: _parse(c, v) for c, v in zip(self.columns, fields) if v != ""})
+            text = self.path.read_text()
+            records = list(csv.reader(io.StringIO(text, newline="")))
+            if not text.endswith("\n"):  # the last row was being written: cut, maybe inside a field
+                records = records[:-1]
+            self.columns = records[0] if records else []
+            for fields in records[1:]:
+                if len(fields) == len(self.columns) and fields[0] != "":
+                    self.rows.append({c: _parse(c, v) for c, v in zip(self.columns, fields) if v != ""})
             self._rewrite()
 
     def done(self) -> dict[str, dict]:

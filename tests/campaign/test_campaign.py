@@ -226,17 +226,22 @@ def test_a_tiny_campaign_on_dask_equals_tecs_cosim_run_and_resumes(fmu_dir, tmp_
     assert (again.ran, again.skipped) == (0, 4)
     assert (out / "cases.csv").read_text() == before
 
-    # interrupted while writing the last row: that case alone is run again, to the same figures
+    # interrupted: a completed case never written, the last row cut while being written; those two
+    # cases alone run again, to the same figures
     lines = before.splitlines(keepends=True)
-    (out / "cases.csv").write_text("".join(lines[:-1]) + lines[-1][: len(lines[-1]) // 2])
-    lost = _read_line(lines[0], lines[-1])
+    header, body = lines[0], lines[1:]
+    flown = next(line for line in body[:-1] if _read_line(header, line)["status"] == "ok")
+    lost = [_read_line(header, flown), _read_line(header, body[-1])]
+    kept = [line for line in body[:-1] if line != flown]
+    (out / "cases.csv").write_text(header + "".join(kept) + body[-1][: len(body[-1]) // 2])
     resumed = run_campaign(campaign, fmu_dir, out, scheduler=cluster.scheduler_address, progress=False)
-    assert (resumed.ran, resumed.skipped) == (1, 3)
+    assert (resumed.ran, resumed.skipped) == (2, 2)
     rerun = {r["case_id"]: r for r in _read(out / "cases.csv")}
     assert set(rerun) == set(rows)
-    for column, value in lost.items():
-        if column not in ("wall_time", "worker") and not column.endswith(".wall_time"):
-            assert rerun[lost["case_id"]][column] == value, column
+    for row in lost:
+        for column, value in row.items():
+            if column not in ("wall_time", "worker") and not column.endswith(".wall_time"):
+                assert rerun[row["case_id"]][column] == value, column
 
 
 def _read_line(header: str, line: str) -> dict:
@@ -272,8 +277,10 @@ def test_the_table_grows_its_header_and_drops_a_cut_last_row(tmp_path):
         {"case_id": "a", "status": "failed", "error": "no trim", "x": "", "flag": ""},
         {"case_id": "b", "status": "ok", "error": "", "x": "1.5", "flag": "1"},
     ]
-    with (tmp_path / "t.csv").open("a") as f:
-        f.write("c,ok,")  # cut short
-    again = ResultTable(tmp_path / "t.csv")
-    assert list(again.done()) == ["a", "b"] and again.done()["b"]["x"] == 1.5
-    assert again.done()["a"]["case_id"] == "a" and isinstance(again.done()["b"]["case_id"], str)
+    for cut in ("c,ok,", 'c,failed,,2.5,"1'):  # cut short; cut inside the last field (all fields there)
+        text = (tmp_path / "t.csv").read_text()
+        (tmp_path / "t.csv").write_text(text + cut)
+        again = ResultTable(tmp_path / "t.csv")
+        assert list(again.done()) == ["a", "b"] and again.done()["b"]["x"] == 1.5
+        assert again.done()["a"]["case_id"] == "a" and isinstance(again.done()["b"]["case_id"], str)
+        assert (tmp_path / "t.csv").read_text() == text
