@@ -939,7 +939,9 @@ def add_parser(commands) -> None:
     p.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--dist", type=Path, default=Path("dist"), help="where the scenarios' .ssp files are")
     p.add_argument("--retry-failed", action="store_true", help="rerun the cases recorded as failed")
-    p.add_argument("--dry-run", action="store_true", help="list the cases and the first case's commands; run none")
+    p.add_argument(
+        "--dry-run", action="store_true", help="print the number of cases and the first case's commands; run none"
+    )
     p.set_defaults(func=command)
 
 
