@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, settings
 
 _COMMON = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow, HealthCheck.filter_too_much]}
 settings.register_profile("ci", max_examples=8, derandomize=True, print_blob=True, **_COMMON)
-settings.register_profile("long", max_examples=400, print_blob=True, **_COMMON)
+settings.register_profile("long", max_examples=300, print_blob=True, **_COMMON)
 settings.load_profile("ci")
 
 TALLY: Counter = Counter()

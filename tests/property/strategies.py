@@ -11,12 +11,17 @@ from citation_plant import CITATION_II
 from citation_plant.atmosphere import density_and_sound_speed
 from citation_plant.performance import climb_rate, stall_speed
 from tecs_autopilot import Limits
+from tecs_cosim.contract import variables
 from tecs_cosim.flight_properties import FlightCase
 
 LIMITS = Limits()
 HORIZON = 300.0  # setpoint changes happen in the first HORIZON seconds [s]
 AFTER = 600.0  # flown after the last change [s]
 START_CLIMB_MARGIN = 0.5  # a start point must leave this climb rate at full thrust [m/s]
+# Far outside the envelope, but within what the SetpointSchedule accepts (its contract's ranges):
+# a value beyond those is a bad parameter, refused at initialization (tests/contract).
+_VALID = {v.name: v.valid for v in variables("SetpointSchedule", "parameter")}
+ALTITUDES, AIRSPEEDS = _VALID["altitude_value_1"], _VALID["airspeed_value_1"]
 
 
 def protected_range(altitude: float, mass: float) -> tuple[float, float]:
@@ -53,8 +58,8 @@ def random_programs(draw) -> FlightCase:
     start = draw(start_points())
     h0 = start["altitude"]
     v_min, v_max = protected_range(h0, start["mass"])
-    altitudes = _program(draw, st.floats(h0 - 2500.0, h0 + 2500.0), st.floats(-3000.0, 25000.0))
-    airspeeds = _program(draw, st.floats(v_min - 10.0, v_max + 10.0), st.floats(-50.0, 400.0))
+    altitudes = _program(draw, st.floats(h0 - 2500.0, h0 + 2500.0), st.floats(*ALTITUDES))
+    airspeeds = _program(draw, st.floats(v_min - 10.0, v_max + 10.0), st.floats(*AIRSPEEDS))
     case = FlightCase(**start, altitude_program=altitudes, airspeed_program=airspeeds, label="random program")
     return FlightCase(**{**case.__dict__, "stop_time": case.last_change() + AFTER})
 
