@@ -14,7 +14,6 @@ import math
 import pytest
 from fmi_instance import Instance
 from fmi_status import status
-from fmpy import extract
 
 from citation_plant import Aircraft
 from tecs_cosim.contract import FMUS, variables
@@ -82,12 +81,6 @@ def _outputs(inst: Instance) -> list:
 
 def _lines(inst: Instance, *words: str) -> list[str]:
     return [line for line in inst.log if all(w in line for w in words)]
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmu_dir, tmp_path_factory) -> dict:
-    """Each FMU extracted once for the module's many instances."""
-    return {model: extract(str(fmu_dir / f"{model}.fmu"), str(tmp_path_factory.mktemp(model))) for model in FMUS}
 
 
 @pytest.fixture

@@ -14,7 +14,6 @@ import textwrap
 import pytest
 from fmi_instance import Instance
 from fmi_status import status
-from fmpy import extract
 
 from citation_plant import Aircraft
 from tecs_cosim.contract import FMUS
@@ -55,11 +54,6 @@ SCENARIOS = {
     ),
 }
 BEFORE, AFTER, DISTURB = 60, 90, 25  # steps before the save, after the restore, in between
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmu_dir, tmp_path_factory) -> dict:
-    return {model: extract(str(fmu_dir / f"{model}.fmu"), str(tmp_path_factory.mktemp(model))) for model in FMUS}
 
 
 @pytest.fixture
