@@ -182,8 +182,8 @@ class Autopilot:
                 self.mode = mode
 
             energy_c = accel_c + gamma_c
-            if m.true_airspeed < v_min:  # below the protected speed no energy is taken away (README)
-                energy_c = max(energy_c, accel + gamma)
+            if m.true_airspeed < v_min:  # below the protected speed a descent takes no thrust away (README)
+                energy_c = accel_c + max(gamma_c, 0.0)
             thrust_c = weight * self.thrust_channel.update(
                 dt, energy_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
             )
