@@ -22,15 +22,10 @@ def ssp(fmu_dir) -> Path:
     return fmu_dir / "airspeed-step.ssp"
 
 
-def _check(case: FlightCase, ssp: Path) -> list[str]:
-    result = fly(case, ssp)
-    problems = violations(case, result)
-    return problems, result
-
-
 @given(case=flight_cases())
 def test_hostile_setpoints(case, ssp, tally):
-    problems, result = _check(case, ssp)
+    result = fly(case, ssp)
+    problems = violations(case, result)
     checked = result.complete and reachable(case, result)
     event(f"{case.label}, reachable final setpoint {'checked' if checked else 'not checked'}")
     tally["flown"] += 1
@@ -47,5 +42,5 @@ def test_hostile_setpoints(case, ssp, tally):
 @pytest.mark.parametrize("path", sorted(REGRESSIONS.glob("*.json")), ids=lambda p: p.stem)
 def test_regression(path, ssp):
     case = FlightCase.from_json(path.read_text())
-    problems, _ = _check(case, ssp)
+    problems = violations(case, fly(case, ssp))
     assert not problems, "\n".join(problems)
