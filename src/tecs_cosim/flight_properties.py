@@ -30,13 +30,13 @@ import numpy as np
 
 from citation_plant import CITATION_II
 from citation_plant.aerodynamics import max_lift
-from citation_plant.performance import climb_rate, stall_speed
+from citation_plant.performance import climb_rate
 from tecs_autopilot import Limits
 
 from .contract import SETPOINT_SEGMENTS
 from .runner import Result, Runner
+from .scenarios import STALL_TOLERANCE, lowest_stall_ratio
 
-STALL_TOLERANCE = 0.05  # below the 1.3 V_s protection: the scenarios' bound [1]
 MACH_TOLERANCE = 0.01  # above M_MO [1]
 REACH_ALTITUDE = 5.0  # [m]
 REACH_AIRSPEED = 0.5  # [m/s]
@@ -146,16 +146,14 @@ def violations(case: FlightCase, result: Result) -> list[str]:
         bad = sorted({result.names[j] for j in np.nonzero(~np.isfinite(result.values))[1]})
         found.append(f"non-finite values in {', '.join(bad)}")
         return found
-    limits, data = Limits(), CITATION_II
-    t, h, v, m = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+    limits = Limits()
+    t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
     alpha, mach = result["aircraft.angle_of_attack"], result["aircraft.mach"]
     margin = alpha - np.interp(mach, _MACHS, _STALL_ALPHAS)
     if margin.max() >= 0.0:
         i = int(margin.argmax())
         found.append(f"stall: alpha {math.degrees(alpha[i]):.2f} deg at Mach {mach[i]:.3f}, t = {t[i]:g} s")
-    every = max(1, len(h) // 2000)
-    ratios = [(v[i] / stall_speed(data, h[i], m[i]), i) for i in range(0, len(h), every)]
-    ratio, i = min(ratios)
+    ratio, i = lowest_stall_ratio(result, samples=2000)
     if ratio < limits.stall_margin - STALL_TOLERANCE:
         found.append(f"airspeed {v[i]:.1f} m/s = {ratio:.3f} V_s(1 g) at t = {t[i]:g} s, h = {h[i]:.0f} m")
     if mach.max() > limits.max_operating_mach + MACH_TOLERANCE:

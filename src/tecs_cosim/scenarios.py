@@ -70,13 +70,21 @@ def settling_time(t: np.ndarray, y: np.ndarray, target: float, band: float, star
     return math.inf if last == len(t) - 1 else float(t[last + 1] - start)
 
 
+STALL_TOLERANCE = 0.05  # how far below the autopilot's stall margin a transient may go [1]
+
+
+def lowest_stall_ratio(result, samples: int = 400) -> tuple[float, int]:
+    """The lowest airspeed / 1-g stall speed of a run over about `samples` rows, and its row."""
+    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+    every = max(1, len(h) // samples)
+    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
+
+
 def _envelope_requirements(result) -> list[Requirement]:
     """Never below the stall margin, never above M_MO."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    every = max(1, len(h) // 400)
-    ratio = min(v[i] / stall_speed(CITATION_II, h[i], m[i]) for i in range(0, len(h), every))
+    ratio, _ = lowest_stall_ratio(result)
     return [
-        Requirement("lowest airspeed / 1-g stall speed", ratio, Limits().stall_margin - 0.05, ">=", "1"),
+        Requirement("lowest airspeed / 1-g stall speed", ratio, Limits().stall_margin - STALL_TOLERANCE, ">=", "1"),
         Requirement("highest Mach number", float(result["aircraft.mach"].max()), 0.72, "<=", "1"),
     ]
 
