@@ -116,9 +116,41 @@ def test_same_inputs_same_results_bit_for_bit():
     assert run() == run()
 
 
-def test_substeps_are_at_most_10_ms():
+def test_substeps_are_at_most_20_ms():
     a, b = Aircraft(), Aircraft()
-    a.step(0.05, 0.0, 0.9)  # five RK4 substeps of 0.01 s
-    for _ in range(5):
-        b.step(0.01, 0.0, 0.9)
+    a.step(0.05, 0.0, 0.9)  # three RK4 substeps of 0.05/3 s
+    for _ in range(3):
+        b.step(0.05 / 3.0, 0.0, 0.9)
     assert a.state == pytest.approx(b.state, rel=1e-12, abs=1e-12)
+
+
+def _pulsed_flight(seconds: float = 30.0) -> list[tuple[float, float]]:
+    """Altitude [m] and true airspeed [m/s] of an open-loop flight with elevator and throttle
+    pulses (the short period, the phugoid and the rate-limited servo all excited)."""
+    aircraft = Aircraft(fuel_burn=True)
+    trim = aircraft.trim_point
+    trace = []
+    for i in range(round(seconds / 0.02)):
+        t = i * 0.02
+        elevator = trim.elevator + (math.radians(-2.0) if 1.0 <= t < 2.0 else 0.0)
+        throttle = 1.0 if 5.0 <= t < 15.0 else trim.throttle
+        aircraft.step(0.02, elevator, throttle)
+        out = aircraft.outputs()
+        trace.append((out["altitude"], out["true_airspeed"]))
+    return trace
+
+
+def test_integration_error_against_a_1_ms_reference(monkeypatch):
+    """The plant's substep against a 1 ms RK4 reference: the bounds are 1 % of the finest figures
+    the requirements judge (altitude within 1.6 m, airspeed within 0.2 m/s), so 16 mm and 2 mm/s
+    (measured with the chosen 0.02 s substep: 2.3e-3 m and 1.9e-4 m/s in this flight, most of it
+    from the 1 s elevator pulse, which drives the servo into its rate limit, a kink RK4 steps
+    over; 6e-8 m with 0.01 s; in the four scenarios at most 3.1e-6 m and 2.7e-7 m/s)."""
+    import citation_plant.dynamics as dynamics
+
+    chosen = _pulsed_flight()
+    monkeypatch.setattr(dynamics, "MAX_SUBSTEP", 0.001)
+    reference = _pulsed_flight()
+    assert chosen != reference  # the reference did integrate differently
+    assert max(abs(a[0] - b[0]) for a, b in zip(chosen, reference, strict=True)) < 0.016
+    assert max(abs(a[1] - b[1]) for a, b in zip(chosen, reference, strict=True)) < 0.002

@@ -16,7 +16,7 @@ def coefficient_model(data: AircraftData):
     """Return `coefficients(alpha, mach, pitch_rate_hat, alpha_dot_hat, elevator) -> (CL, CD, Cm)`.
 
     The returned function computes the lift, drag and pitching-moment coefficients about the
-    centre of gravity; the aircraft's constants are bound once (it runs eight times per step).
+    centre of gravity; the aircraft's constants are bound once (it runs four times per step).
 
     Its parameters: angle of attack alpha [rad]; Mach number [1]; non-dimensional pitch rate
     q c / (2 V) [1]; non-dimensional angle-of-attack rate alpha_dot c / (2 V) [1]; elevator

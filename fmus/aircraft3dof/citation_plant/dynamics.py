@@ -25,7 +25,10 @@ from .data import AircraftData
 
 STATE_NAMES = ("u", "w", "q", "x", "z", "theta", "fuel", "elevator", "power")
 N_STATES = len(STATE_NAMES)
-MAX_SUBSTEP = 0.01  # longest RK4 substep [s]
+# Longest RK4 substep [s]: one substep per 0.02 s communication step. Against a 1 ms reference
+# over the four scenarios it moves the altitude by at most 8e-7 m and the airspeed by 7e-8 m/s
+# (benchmarks/integration_error.py; the plant README has the table).
+MAX_SUBSTEP = 0.02
 
 
 class FlightCondition(NamedTuple):
@@ -75,7 +78,8 @@ class Dynamics:
         return derivative, FlightCondition._make(terms)
 
     def step(self, s, dt: float, elevator_command: float, throttle_command: float, start_derivative=None) -> list:
-        """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most 0.01 s.
+        """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most
+        `MAX_SUBSTEP` (0.02 s).
 
         The commands are held over the step (zero-order hold) and must be within their limits.
         `start_derivative`, the derivative at `s` for any commands (the caller evaluated it for the
@@ -103,7 +107,7 @@ class Dynamics:
 
 
 def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):  # noqa: PLR0915
-    """Build the right-hand side with the aircraft's constants bound (it runs 8 times per step).
+    """Build the right-hand side with the aircraft's constants bound (it runs 4 times per 0.02 s step).
 
     `terms(s, elevator_command, throttle_command, with_condition)` returns the derivative, or the
     derivative and the raw fields of a FlightCondition when `with_condition` is true.
