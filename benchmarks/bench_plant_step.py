@@ -2,7 +2,7 @@
 
     python benchmarks/bench_plant_step.py [--fmu dist/Aircraft3DoF.fmu] [--steps 20000]
 
-In-process: `Dynamics.step` (the RK4 alone, two 0.01 s substeps) and `Aircraft.step` (with the
+In-process: `Dynamics.step` (the RK4 alone, one 0.02 s substep) and `Aircraft.step` (with the
 input and envelope checks and the flight condition the outputs need). Through fmpy: one batched
 setReal of both inputs, doStep, one batched getReal of every output, as a master would do.
 Prints the median of five repetitions in microseconds per step.
@@ -92,7 +92,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {_cpu()}, Python {platform.python_version()}, {platform.system()} {platform.machine()}")
     rk4, full = in_process(args.steps)
-    print(f"in-process RK4 only (2 substeps):          {rk4:7.1f} us per 0.02 s step")
+    print(f"in-process RK4 only (1 substep):           {rk4:7.1f} us per 0.02 s step")
     print(f"in-process Aircraft.step + outputs:        {full:7.1f} us per 0.02 s step")
     if args.fmu.exists():
         print(

@@ -92,18 +92,56 @@ class Dynamics:
         sixth = h / 6.0
         terms = self._terms
         de, dt_ = elevator_command, throttle_command
-        s = list(s)
         for i in range(n):
             if i == 0 and start_derivative is not None:
-                k1 = list(start_derivative)
-                k1[7], k1[8] = self._actuator_rates(s[7], s[8], de, dt_)
+                k1 = (*start_derivative[:7], *self._actuator_rates(s[7], s[8], de, dt_))
             else:
                 k1 = terms(s, de, dt_, False)
-            k2 = terms([a + half * b for a, b in zip(s, k1)], de, dt_, False)
-            k3 = terms([a + half * b for a, b in zip(s, k2)], de, dt_, False)
-            k4 = terms([a + h * b for a, b in zip(s, k3)], de, dt_, False)
-            s = [a + sixth * (b1 + b4 + 2.0 * (b2 + b3)) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
-        return s
+            k2 = terms(_ahead(s, half, k1), de, dt_, False)
+            k3 = terms(_ahead(s, half, k2), de, dt_, False)
+            k4 = terms(_ahead(s, h, k3), de, dt_, False)
+            s = _rk4_update(s, sixth, k1, k2, k3, k4)
+        return list(s)
+
+
+# The RK4 stages' state arithmetic, written out per state component: a list comprehension over
+# zip costs three times as much for nine components. Same operations in the same order.
+def _ahead(s, c: float, k) -> tuple:
+    """The state `s` advanced by `c` [s] along the derivative `k`: s + c k."""
+    s0, s1, s2, s3, s4, s5, s6, s7, s8 = s
+    k0, k1, k2, k3, k4, k5, k6, k7, k8 = k
+    return (
+        s0 + c * k0,
+        s1 + c * k1,
+        s2 + c * k2,
+        s3 + c * k3,
+        s4 + c * k4,
+        s5 + c * k5,
+        s6 + c * k6,
+        s7 + c * k7,
+        s8 + c * k8,
+    )
+
+
+def _rk4_update(s, sixth: float, a, b, c, d) -> tuple:
+    """The RK4 combination s + h/6 (a + d + 2 (b + c)) of the four stage derivatives; `sixth` is
+    h/6 [s]."""
+    s0, s1, s2, s3, s4, s5, s6, s7, s8 = s
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = a
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = b
+    c0, c1, c2, c3, c4, c5, c6, c7, c8 = c
+    d0, d1, d2, d3, d4, d5, d6, d7, d8 = d
+    return (
+        s0 + sixth * (a0 + d0 + 2.0 * (b0 + c0)),
+        s1 + sixth * (a1 + d1 + 2.0 * (b1 + c1)),
+        s2 + sixth * (a2 + d2 + 2.0 * (b2 + c2)),
+        s3 + sixth * (a3 + d3 + 2.0 * (b3 + c3)),
+        s4 + sixth * (a4 + d4 + 2.0 * (b4 + c4)),
+        s5 + sixth * (a5 + d5 + 2.0 * (b5 + c5)),
+        s6 + sixth * (a6 + d6 + 2.0 * (b6 + c6)),
+        s7 + sixth * (a7 + d7 + 2.0 * (b7 + c7)),
+        s8 + sixth * (a8 + d8 + 2.0 * (b8 + c8)),
+    )
 
 
 def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):  # noqa: PLR0915
