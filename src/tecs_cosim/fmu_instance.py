@@ -171,6 +171,7 @@ class FmuInstance:
         self.booleans = [v for v in outputs if v.type == "Boolean"]
         self.output_names = [v.name for v in (*self.reals, *self.integers, *self.booleans)]
         self.inputs: list = []  # the connected Real input variables, in the order of `prepare`'s sources
+        self.read_outputs = self.write_inputs = self.exchange_step = self._unprepared
 
     def set_value(self, name: str, value) -> None:
         """Set one variable to a value already of its type (float, int, bool or str)."""
@@ -185,60 +186,75 @@ class FmuInstance:
             self.slave.setInteger([v.valueReference], [value])
 
     def prepare(self, latest: np.ndarray, offset: int, inputs: list, sources: list[int]) -> None:
-        """Allocate the batched calls' arrays. The outputs (Real, then Integer, then Boolean, as in
-        `output_names`) are read straight into `latest` (all instances' outputs side by side) at
-        `offset`; `inputs` are the connected Real input variables and `sources` the indices in
-        `latest` of the outputs wired to them."""
-        dll, self._c = self.slave.dll, self.slave.component
-        self._get_real, self._get_int, self._get_bool = dll.fmi2GetReal, dll.fmi2GetInteger, dll.fmi2GetBoolean
-        self._set_real, self._do_step = dll.fmi2SetReal, dll.fmi2DoStep
+        """Allocate the batched calls' arrays and make the calls of a step: `read_outputs()`,
+        `write_inputs()` and `exchange_step(t, step)` (write the inputs, fmi2DoStep, read the
+        outputs). The outputs (Real, then Integer, then Boolean, as in `output_names`) are read
+        straight into `latest` (all instances' outputs side by side) at `offset`; `inputs` are the
+        connected Real input variables and `sources` the indices in `latest` of the outputs wired
+        to them. The calls are closures over their arrays and fmpy's library functions: they run
+        once per component and step, where attribute lookups cost as much as the work."""
+        dll, c = self.slave.dll, self.slave.component
+        get_real, get_int, get_bool = dll.fmi2GetReal, dll.fmi2GetInteger, dll.fmi2GetBoolean
+        set_real, do_step = dll.fmi2SetReal, dll.fmi2DoStep
         n, ni, nb = len(self.reals), len(self.integers), len(self.booleans)
-        self._n = n
-        self._out_vr = (fmi2ValueReference * n)(*[v.valueReference for v in self.reals])
-        self._out = (fmi2Real * n).from_buffer(latest, offset * latest.itemsize)
-        self._int_vr = (fmi2ValueReference * ni)(*[v.valueReference for v in self.integers])
-        self._int = (fmi2Integer * ni)()
-        self._int_np = np.frombuffer(self._int, dtype=np.int32)
-        self._int_view = latest[offset + n : offset + n + ni]
-        self._bool_vr = (fmi2ValueReference * nb)(*[v.valueReference for v in self.booleans])
-        self._bool = (fmi2Boolean * nb)()  # recorded as the FMU gives them: fmi2True is 1, fmi2False 0
-        self._bool_np = np.frombuffer(self._bool, dtype=np.int32)
-        self._bool_view = latest[offset + n + ni : offset + n + ni + nb]
+        out_vr = (fmi2ValueReference * n)(*[v.valueReference for v in self.reals])
+        out = (fmi2Real * n).from_buffer(latest, offset * latest.itemsize)
+        int_vr = (fmi2ValueReference * ni)(*[v.valueReference for v in self.integers])
+        ints = (fmi2Integer * ni)()
+        int_np = np.frombuffer(ints, dtype=np.int32)
+        int_view = latest[offset + n : offset + n + ni]
+        bool_vr = (fmi2ValueReference * nb)(*[v.valueReference for v in self.booleans])
+        bools = (fmi2Boolean * nb)()  # recorded as the FMU gives them: fmi2True is 1, fmi2False 0
+        bool_np = np.frombuffer(bools, dtype=np.int32)
+        self._bool_view = bool_view = latest[offset + n + ni : offset + n + ni + nb]
         self.inputs = list(inputs)
-        self._in_vr = (fmi2ValueReference * len(inputs))(*[v.valueReference for v in inputs])
-        self._in = (fmi2Real * len(inputs))()
-        self._in_view = np.frombuffer(self._in, dtype=np.float64)
-        self._sources = np.array(sources, dtype=np.intp)
-        self._latest = latest
+        n_in = len(inputs)
+        in_vr = (fmi2ValueReference * n_in)(*[v.valueReference for v in inputs])
+        in_buf = (fmi2Real * n_in)()
+        in_view = np.frombuffer(in_buf, dtype=np.float64)
+        take, source_index = latest.take, np.array(sources, dtype=np.intp)
 
-    def _check(self, function: str, status: int) -> None:
-        if status > fmi2Warning:
-            raise FMICallException(function=function, status=status)
+        def read_outputs() -> None:
+            """Read every output into its place in the shared row of latest values."""
+            status = get_real(c, out_vr, n, out)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2GetReal", status=status)
+            if ni:
+                status = get_int(c, int_vr, ni, ints)
+                if status > fmi2Warning:
+                    raise FMICallException(function="fmi2GetInteger", status=status)
+                int_view[:] = int_np
+            if nb:
+                status = get_bool(c, bool_vr, nb, bools)
+                if status > fmi2Warning:
+                    raise FMICallException(function="fmi2GetBoolean", status=status)
+                bool_view[:] = bool_np
 
-    def read_outputs(self) -> None:
-        """Read every output into its place in the shared row of latest values."""
-        self._check("fmi2GetReal", self._get_real(self._c, self._out_vr, self._n, self._out))
-        if self.integers:
-            self._check("fmi2GetInteger", self._get_int(self._c, self._int_vr, len(self._int), self._int))
-            self._int_view[:] = self._int_np
-        if self.booleans:
-            self._check("fmi2GetBoolean", self._get_bool(self._c, self._bool_vr, len(self._bool), self._bool))
-            self._bool_view[:] = self._bool_np
+        def write_inputs() -> None:
+            """Set the connected inputs from the shared row of latest values."""
+            if n_in:
+                take(source_index, out=in_view)
+                status = set_real(c, in_vr, n_in, in_buf)
+                if status > fmi2Warning:
+                    raise FMICallException(function="fmi2SetReal", status=status)
 
-    def write_inputs(self) -> None:
-        """Set the connected inputs from the shared row of latest values."""
-        if len(self._sources):
-            np.take(self._latest, self._sources, out=self._in_view)
-            self._check("fmi2SetReal", self._set_real(self._c, self._in_vr, len(self._in), self._in))
+        def exchange_step(t: float, step: float) -> None:
+            """Set the inputs, fmi2DoStep from `t` [s] over `step` [s], read the outputs."""
+            write_inputs()
+            status = do_step(c, t, step, fmi2True)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2DoStep", status=status)
+            read_outputs()
+
+        self.read_outputs, self.write_inputs, self.exchange_step = read_outputs, write_inputs, exchange_step
+
+    def _unprepared(self, *args) -> None:
+        raise RuntimeError(f"{self.name}: prepare() makes the calls of a step")
 
     def untrimmed(self) -> bool:
         """Whether its Boolean output `trimmed` (a plant's) read false at the last `read_outputs`."""
         names = [v.name for v in self.booleans]
         return "trimmed" in names and self._bool_view[names.index("trimmed")] == 0
-
-    def do_step(self, t: float, step: float) -> None:
-        """fmi2DoStep from `t` [s] over `step` [s]; FMICallException above fmi2Warning."""
-        self._check("fmi2DoStep", self._do_step(self._c, t, step, fmi2True))
 
     def terminate(self) -> None:
         """fmi2Terminate (an instance in error may refuse it)."""

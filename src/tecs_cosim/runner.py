@@ -93,22 +93,20 @@ def _step(ordered, latest, names, stop_time, step, progress, record) -> Result:
     component has made it. An FMU error or a KeyboardInterrupt ends the run early."""
     n_steps = int(math.floor(stop_time / step + 1e-9))
     rows = np.empty((n_steps + 1, len(names) + 1))
-    rows[0, 0] = 0.0
+    rows[:, 0] = np.arange(n_steps + 1) * step  # (i + 1) * step, as each step's end is computed
     rows[0, 1:] = latest
     done = 0  # rows[: done + 1] are complete
     error = stopped_by = ""
     t = 0.0
     recorder = record(["time", *names]) if record is not None else None
+    steps = [c.exchange_step for c in ordered]
+    k = 0  # the component stepping
     try:
         for i in range(n_steps):
             t = i * step
-            for c in ordered:
-                c.write_inputs()
-                c.do_step(t, step)
-                c.read_outputs()
-            row = rows[i + 1]
-            row[0] = (i + 1) * step
-            row[1:] = latest
+            for k, exchange_step in enumerate(steps):  # noqa: B007 (k names the failing one)
+                exchange_step(t, step)
+            rows[i + 1, 1:] = latest
             done = i + 1
             if recorder is not None:
                 recorder.update(rows[: done + 1])
@@ -117,7 +115,7 @@ def _step(ordered, latest, names, stop_time, step, progress, record) -> Result:
     except FMICallException as failure:
         messages = [m for comp in ordered for m in comp.log if is_warning(m)]
         detail = "\n".join(messages[-5:])
-        error = f"t = {t:g} s: {c.name} stopped the run ({failure})" + (f"\n{detail}" if detail else "")
+        error = f"t = {t:g} s: {ordered[k].name} stopped the run ({failure})" + (f"\n{detail}" if detail else "")
         stopped_by = "fmu-error"
     except KeyboardInterrupt:
         error = f"interrupted at t = {t:g} s"

@@ -48,8 +48,7 @@ def _fly(instance: FmuInstance, stop_time: float, step_size: float) -> np.ndarra
         values[0] = 0.0, *latest
         for i in range(n):
             t = i * step_size
-            instance.do_step(t, step_size)
-            instance.read_outputs()
+            instance.exchange_step(t, step_size)
             values[i + 1, 0] = t + step_size
             values[i + 1, 1:] = latest
     except FMICallException as error:
