@@ -1,0 +1,107 @@
+"""Two revisions of the project side by side in one run: (a) the packages in one loop, (b) the
+runner, the FMI floor (the runner on FMUs that compute nothing), their ratios and the real-time
+factor, each revision measured in turn, repeat after repeat, so that a change of the machine's
+load falls on both.
+
+    python benchmarks/bench_before_after.py [--before main] [--after HEAD] [--seconds 100] [--repeats 3]
+
+Each revision is exported from git (`git archive`, committed files only) into a temporary folder,
+its FMUs and packages built there with its own build, and its `bench_cosimulation.py` run with
+that folder's sources first on the import path. The floor is measured by this revision's
+`bench_fmi_floor.py` (copied into each export: earlier ones refused its empty plant) on each
+revision's runner. Prints every repeat and the median per revision. The load average is printed:
+on a shared machine the figures say as much about the other jobs as about the code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+_PACKAGES = ("aircraft3dof", "tecs_controller", "setpoint_schedule", "jsbsim_aircraft")
+_FIGURES = {
+    "a": re.compile(r"\(a\) .*?([\d.]+) us per step"),
+    "b": re.compile(r"\(b\) .*?([\d.]+) us per step"),
+    "floor": re.compile(r"\(the floor\):\s+([\d.]+) us per step"),
+}
+
+
+def export(revision: str, folder: Path) -> Path:
+    """The revision's committed files in `folder`, importable from there, with its FMUs built."""
+    archive = subprocess.run(["git", "-C", str(HERE), "archive", revision], check=True, capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(folder, filter="data")
+    (folder / "src" / "tecs_cosim" / "fmus").symlink_to(folder / "fmus", target_is_directory=True)
+    shutil.copy(HERE / "bench_fmi_floor.py", folder / "benchmarks" / "bench_fmi_floor.py")
+    run(folder, [sys.executable, "build_fmus.py"], folder)
+    return folder
+
+
+def environment(folder: Path) -> dict:
+    """The environment that imports `folder`'s sources before any installed copy."""
+    paths = [folder / "src", *(folder / "fmus" / p for p in _PACKAGES), folder / "benchmarks"]
+    return os.environ | {"PYTHONPATH": os.pathsep.join(map(str, paths)), "PYTHONDONTWRITEBYTECODE": "1"}
+
+
+def run(folder: Path, command: list[str], cwd: Path) -> str:
+    done = subprocess.run(command, cwd=cwd, env=environment(folder), capture_output=True, text=True)
+    if done.returncode:
+        raise SystemExit(f"{' '.join(command)} in {cwd} failed:\n{done.stdout}\n{done.stderr}")
+    return done.stdout
+
+
+def measure(folder: Path, seconds: float) -> dict:
+    """(a), (b) and the floor [us per step] of the revision exported in `folder`."""
+    bench = folder / "benchmarks"
+    dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds)]
+    text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
+    text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
+    return {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
+
+
+def line(label: str, f: dict) -> str:
+    return (
+        f"{label:>8}: (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
+        f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}  {20000.0 / f['b']:4.0f} x real time"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--before", default="main")
+    parser.add_argument("--after", default="HEAD")
+    parser.add_argument("--seconds", type=float, default=100.0, help="simulated time per run [s]")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="bench_before_after_") as tmp:
+        folders = {}
+        for label, revision in (("before", args.before), ("after", args.after)):
+            folders[label] = export(revision, Path(tmp) / label)
+            check = "import tecs_cosim, citation_plant; print(tecs_cosim.__file__, citation_plant.__file__)"
+            print(f"{label}: {revision} -> {run(folders[label], [sys.executable, '-c', check], Path(tmp)).strip()}")
+        samples: dict[str, list[dict]] = {label: [] for label in folders}
+        for k in range(args.repeats):
+            print(f"repeat {k + 1}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+            for label, folder in folders.items():
+                samples[label].append(measure(folder, args.seconds))
+                print(line(label, samples[label][-1]))
+        print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run:")
+        medians = {label: {k: statistics.median(f[k] for f in s) for k in _FIGURES} for label, s in samples.items()}
+        for label, f in medians.items():
+            print(line(label, f))
+        before, after = medians["before"], medians["after"]
+        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in _FIGURES))
+
+
+if __name__ == "__main__":
+    main()
