@@ -38,7 +38,9 @@ _FIGURES = {
 
 def export(revision: str, folder: Path) -> Path:
     """The revision's committed files in `folder`, importable from there, with its FMUs built."""
-    archive = subprocess.run(["git", "-C", str(HERE), "archive", revision], check=True, capture_output=True).stdout
+    archive = subprocess.run(
+        ["git", "-C", str(HERE.parent), "archive", revision], check=True, capture_output=True
+    ).stdout
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
         tar.extractall(folder, filter="data")
     (folder / "src" / "tecs_cosim" / "fmus").symlink_to(folder / "fmus", target_is_directory=True)
