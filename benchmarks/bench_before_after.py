@@ -1,9 +1,10 @@
 """Two revisions of the project side by side in one run: (a) the packages in one loop, (b) the
 runner, the FMI floor (the runner on FMUs that compute nothing), their ratios and the real-time
-factor, each revision measured in turn, repeat after repeat, so that a change of the machine's
-load falls on both.
+factor, and with `--campaign` the process time of a campaign case; each revision measured in
+turn, repeat after repeat, so that a change of the machine's load falls on both.
 
     python benchmarks/bench_before_after.py [--before main] [--after HEAD] [--seconds 100] [--repeats 3]
+                                            [--campaign]
 
 Each revision is exported from git (`git archive`, committed files only) into a temporary folder,
 its FMUs and packages built there with its own build, and its `bench_cosimulation.py` run with
@@ -34,6 +35,24 @@ _FIGURES = {
     "b": re.compile(r"\(b\) .*?([\d.]+) us per step"),
     "floor": re.compile(r"\(the floor\):\s+([\d.]+) us per step"),
 }
+_CASES = 4  # campaign cases flown per measurement (the first is not timed)
+_CASE_SCRIPT = f"""
+import statistics, time
+from pathlib import Path
+from bench_campaign import CAMPAIGN
+from tecs_cosim.campaign.cases import expand
+from tecs_cosim.campaign.flight import release_kept, run_case, tasks
+from tecs_cosim.campaign.spec import Campaign
+campaign = Campaign.from_dict(CAMPAIGN)
+packages = {{s: Path("../dist", s + ".ssp").resolve() for s in campaign.scenarios}}
+cpu = []
+for task in tasks(campaign, packages, expand(campaign))[:{_CASES}]:
+    started = time.process_time()
+    assert run_case(task)["row"]["status"] == "ok"
+    cpu.append(time.process_time() - started)
+release_kept()
+print("case CPU", statistics.median(cpu[1:]), "s")
+"""
 
 
 def export(revision: str, folder: Path) -> Path:
@@ -62,19 +81,26 @@ def run(folder: Path, command: list[str], cwd: Path) -> str:
     return done.stdout
 
 
-def measure(folder: Path, seconds: float) -> dict:
-    """(a), (b) and the floor [us per step] of the revision exported in `folder`."""
+def measure(folder: Path, seconds: float, campaign: bool) -> dict:
+    """(a), (b) and the floor [us per step] of the revision exported in `folder`; with `campaign`,
+    the median process (CPU) time [s] of a case of bench_campaign.py's campaign (two 300 s runs,
+    FMUs kept between cases, as a campaign's worker flies them)."""
     bench = folder / "benchmarks"
     dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds)]
     text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
     text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
-    return {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
+    figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
+    if campaign:
+        text = run(folder, [sys.executable, "-c", _CASE_SCRIPT], bench)
+        figures["case"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
+    return figures
 
 
 def line(label: str, f: dict) -> str:
     return (
         f"{label:>8}: (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
         f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}  {20000.0 / f['b']:4.0f} x real time"
+        + (f";  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
     )
 
 
@@ -84,6 +110,7 @@ def main() -> None:
     parser.add_argument("--after", default="HEAD")
     parser.add_argument("--seconds", type=float, default=100.0, help="simulated time per run [s]")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--campaign", action="store_true", help="also the CPU time of a campaign case")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench_before_after_") as tmp:
         folders = {}
@@ -95,14 +122,15 @@ def main() -> None:
         for k in range(args.repeats):
             print(f"repeat {k + 1}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
             for label, folder in folders.items():
-                samples[label].append(measure(folder, args.seconds))
+                samples[label].append(measure(folder, args.seconds, args.campaign))
                 print(line(label, samples[label][-1]))
         print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run:")
-        medians = {label: {k: statistics.median(f[k] for f in s) for k in _FIGURES} for label, s in samples.items()}
+        keys = list(samples["before"][0])
+        medians = {label: {k: statistics.median(f[k] for f in s) for k in keys} for label, s in samples.items()}
         for label, f in medians.items():
             print(line(label, f))
         before, after = medians["before"], medians["after"]
-        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in _FIGURES))
+        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in keys))
 
 
 if __name__ == "__main__":
