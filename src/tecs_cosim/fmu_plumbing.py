@@ -102,6 +102,9 @@ class InterfaceSlave(Fmi2Slave):
         # A master asks for the same value references every step: their readers are kept.
         self._real_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Real)}
         self._output_readers: dict = {}  # tuple of value references -> itemgetter, or None
+        inputs = [var for var in self.vars.values() if var.causality == Fmi2Causality.input]
+        self._real_inputs = {var.value_reference: var.name for var in inputs if isinstance(var, Real)}
+        self._input_writers: dict = {}  # tuple of value references -> their input names, or None
         self._integer_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Integer)}
         self._boolean_outputs = {var.value_reference: var.name for var in outputs if isinstance(var, Boolean)}
 
@@ -162,6 +165,15 @@ class InterfaceSlave(Fmi2Slave):
         self._output_readers[key] = read
         return read
 
+    def _input_writer(self, key: tuple):
+        """The names of the Real inputs `key` names (None if it names anything else)."""
+        names = [self._real_inputs.get(vr) for vr in key]
+        names = names if names and None not in names else None
+        if len(self._input_writers) > 64:  # a master that varies its requests
+            self._input_writers.clear()
+        self._input_writers[key] = names
+        return names
+
     def get_integer(self, vrs):
         if self.stale:
             self._restart()
@@ -201,6 +213,14 @@ class InterfaceSlave(Fmi2Slave):
 
     def set_real(self, vrs, values):
         _keep_thread_state()
+        key = tuple(vrs)
+        names = self._input_writers.get(key, False)
+        if names is False:
+            names = self._input_writer(key)
+        if names is not None and self.initialized:  # a master's connected inputs, every step
+            self.values.update(zip(names, values))
+            self.inputs_set.update(names)
+            return
         reals, inputs = self._reals, self._inputs
         for vr, value in zip(vrs, values):
             entry = reals[vr] if vr < len(reals) else None
