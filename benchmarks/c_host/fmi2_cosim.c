@@ -22,32 +22,10 @@
  * Python thread states the interpreter still has at the end.
  */
 #define _GNU_SOURCE
-#include <dlfcn.h>
 #include <pthread.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef int fmi2Status;
-typedef void (*Logger)(void *, const char *, fmi2Status, const char *, const char *, ...);
-typedef struct {
-    Logger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} Callbacks;
-
-typedef fmi2Component (*Instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int);
-typedef fmi2Status (*Setup)(fmi2Component, int, double, double, int, double);
-typedef fmi2Status (*Call)(fmi2Component);
-typedef fmi2Status (*DoStep)(fmi2Component, double, double, int);
-typedef fmi2Status (*SetReal)(fmi2Component, const unsigned *, size_t, const double *);
-typedef fmi2Status (*GetReal)(fmi2Component, const unsigned *, size_t, double *);
-typedef fmi2Status (*SetBoolean)(fmi2Component, const unsigned *, size_t, const int *);
-typedef void (*Free)(fmi2Component);
+#include "fmi2_api.h"
 
 #define MAX 64
 
@@ -77,22 +55,6 @@ static int failures;
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t wake = PTHREAD_COND_INITIALIZER, finished = PTHREAD_COND_INITIALIZER;
 static int current = -1, done_count, first_seen[MAX];
-
-static void logger(void *env, const char *name, fmi2Status status, const char *category, const char *message, ...) {
-    (void)env; (void)category;
-    va_list args;
-    va_start(args, message);
-    fprintf(stderr, "[%s %d] ", name, status);
-    vfprintf(stderr, message, args);
-    fprintf(stderr, "\n");
-    va_end(args);
-}
-
-static void *symbol(void *lib, const char *name) {
-    void *f = dlsym(lib, name);
-    if (!f) { fprintf(stderr, "no %s\n", name); exit(2); }
-    return f;
-}
 
 /* Instance i's share of step k: inputs from the previous step's outputs, the step, its outputs. */
 static void advance(int i, int k) {
@@ -144,17 +106,17 @@ static void read_plan(const char *file, int *n_out_total, int out_index[][2], in
             void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
             if (!lib) { fprintf(stderr, "%s\n", dlerror()); exit(2); }
             Instance *m = &inst[n_inst];
-            m->instantiate = (Instantiate)symbol(lib, "fmi2Instantiate");
-            m->setup = (Setup)symbol(lib, "fmi2SetupExperiment");
-            m->enter = (Call)symbol(lib, "fmi2EnterInitializationMode");
-            m->exit_init = (Call)symbol(lib, "fmi2ExitInitializationMode");
-            m->terminate = (Call)symbol(lib, "fmi2Terminate");
-            m->step = (DoStep)symbol(lib, "fmi2DoStep");
-            m->set_real = (SetReal)symbol(lib, "fmi2SetReal");
-            m->get_real = (GetReal)symbol(lib, "fmi2GetReal");
-            m->set_boolean = (SetBoolean)symbol(lib, "fmi2SetBoolean");
-            m->free_instance = (Free)symbol(lib, "fmi2FreeInstance");
-            static Callbacks callbacks = {logger, calloc, free, NULL, NULL};
+            m->instantiate = (Instantiate)fmi2_symbol(lib, "fmi2Instantiate");
+            m->setup = (Setup)fmi2_symbol(lib, "fmi2SetupExperiment");
+            m->enter = (Call)fmi2_symbol(lib, "fmi2EnterInitializationMode");
+            m->exit_init = (Call)fmi2_symbol(lib, "fmi2ExitInitializationMode");
+            m->terminate = (Call)fmi2_symbol(lib, "fmi2Terminate");
+            m->step = (DoStep)fmi2_symbol(lib, "fmi2DoStep");
+            m->set_real = (SetReal)fmi2_symbol(lib, "fmi2SetReal");
+            m->get_real = (GetReal)fmi2_symbol(lib, "fmi2GetReal");
+            m->set_boolean = (SetBoolean)fmi2_symbol(lib, "fmi2SetBoolean");
+            m->free_instance = (Free)fmi2_symbol(lib, "fmi2FreeInstance");
+            static Callbacks callbacks = {fmi2_logger, calloc, free, NULL, NULL};
             char name[32];
             snprintf(name, sizeof name, "instance%d", n_inst);
             m->c = m->instantiate(name, 1, c, uri, &callbacks, 0, 1);

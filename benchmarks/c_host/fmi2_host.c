@@ -7,39 +7,9 @@
  * With `nofree` it exits without fmi2Terminate and fmi2FreeInstance (a host that leaves the
  * instance to the process exit).
  */
-#include <dlfcn.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
+#include "fmi2_api.h"
 
-typedef void *fmi2Component;
-typedef int fmi2Status;
-typedef void (*Logger)(void *, const char *, fmi2Status, const char *, const char *, ...);
-typedef struct {
-    Logger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void *stepFinished;
-    void *componentEnvironment;
-} Callbacks;
-
-static void logger(void *env, const char *name, fmi2Status status, const char *category, const char *message, ...) {
-    (void)env; (void)category;
-    va_list args;
-    va_start(args, message);
-    fprintf(stderr, "[%s %d] ", name, status);
-    vfprintf(stderr, message, args);
-    fprintf(stderr, "\n");
-    va_end(args);
-}
-
-typedef fmi2Component (*Instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int);
-typedef fmi2Status (*Setup)(fmi2Component, int, double, double, int, double);
-typedef fmi2Status (*Call)(fmi2Component);
-typedef fmi2Status (*DoStep)(fmi2Component, double, double, int);
-typedef void (*Free)(fmi2Component);
-
-#define LOAD(type, name) type name = (type)dlsym(lib, #name); if (!name) { fprintf(stderr, "no %s\n", #name); return 2; }
+#define LOAD(type, name) type name = (type)fmi2_symbol(lib, #name);
 
 int main(int argc, char **argv) {
     if (argc != 6 && argc != 7) { fprintf(stderr, "usage: %s folder model guid steps step [nofree]\n", argv[0]); return 2; }
@@ -56,7 +26,7 @@ int main(int argc, char **argv) {
     LOAD(DoStep, fmi2DoStep)
     LOAD(Call, fmi2Terminate)
     LOAD(Free, fmi2FreeInstance)
-    Callbacks callbacks = {logger, calloc, free, NULL, NULL};
+    Callbacks callbacks = {fmi2_logger, calloc, free, NULL, NULL};
     fmi2Component c = fmi2Instantiate("host", 1, argv[3], uri, &callbacks, 0, 0);
     if (!c) { fprintf(stderr, "instantiation failed\n"); return 3; }
     int steps = atoi(argv[4]);
