@@ -547,13 +547,17 @@ def test_ctrl_c_during_a_cli_run_keeps_the_results_marked_incomplete_exit_130(fm
         from tecs_cosim import cli, runner
         print("SIGINT handler at start:", signal.getsignal(signal.SIGINT), flush=True)
         calls = [0]
-        do_step = runner.FmuInstance.do_step
-        def counting(self, t, step):
-            calls[0] += 1
-            if calls[0] == 1000:
-                os.kill(os.getpid(), signal.SIGINT)
-            do_step(self, t, step)
-        runner.FmuInstance.do_step = counting
+        prepare = runner.FmuInstance.prepare
+        def counting_prepare(self, *args):
+            prepare(self, *args)
+            exchange_step = self.exchange_step  # set inputs, fmi2DoStep, get outputs
+            def counting(t, step):
+                calls[0] += 1
+                if calls[0] == 1000:
+                    os.kill(os.getpid(), signal.SIGINT)
+                exchange_step(t, step)
+            self.exchange_step = counting
+        runner.FmuInstance.prepare = counting_prepare
         code = cli.main(["run", {SCENARIO!r}, "--dist", {str(fmu_dir)!r}, "--out", "out"])
         sys.stdout.flush(); sys.stderr.flush()
         os._exit(code)
