@@ -58,9 +58,12 @@ def _both_trimmed(fmu, python):
 
 
 def test_fmu_only_design_agrees_with_the_in_process_design(designs):
-    """Measured at the six nodes both trim: gains within 1.6e-7 (relative; throttle 1.5e-10),
-    k_n within 2.9e-9 (relative), pitch crossover equal, phase margins within 9.2e-6 deg, the pitch
-    gain margin within 5.0e-6 dB. Bounds: ten times the measured figures, rounded up."""
+    """Measured at the six nodes both trim, with the plant's one 0.02 s RK4 substep per step (the
+    FMU's pulse responses carry its discretization; the in-process design linearizes the
+    continuous model): gains within 2.9e-6 (relative; throttle 3.8e-10), k_n within 5.4e-9
+    (relative), pitch crossover equal, phase margins within 1.7e-4 deg, the pitch gain margin
+    within 9.6e-5 dB (with two 0.01 s substeps: 1.6e-7, 2.9e-9, 9.2e-6 deg, 5.0e-6 dB). Bounds:
+    ten times the measured figures, rounded up."""
     fmu, python = designs
     nodes = _both_trimmed(fmu, python)
     assert len(nodes) == 6, fmu["status"]  # the 200 m/s column needs a throttle above 1: the FMU does not trim
@@ -70,12 +73,12 @@ def test_fmu_only_design_agrees_with_the_in_process_design(designs):
     for name in ("pitch_crossover", "throttle_phase_margin", "pitch_phase_margin", "pitch_gain_margin"):
         worst[name] = max(abs(fmu["achieved"][name][i][j] - python["achieved"][name][i][j]) for i, j in nodes)
     print("\n" + "\n".join(f"{name}: {value:.2e}" for name, value in worst.items()))
-    assert worst["pitch_gain"] < 3e-8  # k_n, relative
+    assert worst["pitch_gain"] < 6e-8  # k_n, relative
     for name in ("throttle_kp", "throttle_ki", "pitch_kp", "pitch_ki", "pitch_kq"):
-        assert worst[name] < 2e-6, name
+        assert worst[name] < 3e-5, name
     assert worst["pitch_crossover"] < 1e-9  # [rad/s]
-    assert worst["throttle_phase_margin"] < 1e-4 and worst["pitch_phase_margin"] < 1e-4  # [deg]
-    assert worst["pitch_gain_margin"] < 6e-5  # [dB]
+    assert worst["throttle_phase_margin"] < 2e-3 and worst["pitch_phase_margin"] < 2e-3  # [deg]
+    assert worst["pitch_gain_margin"] < 1e-3  # [dB]
     for i, j in nodes:  # and the FMU-only design keeps the design's own margins
         assert fmu["achieved"]["pitch_phase_margin"][i][j] >= MIN_PHASE_MARGIN
         assert fmu["achieved"]["pitch_gain_margin"][i][j] >= MIN_GAIN_MARGIN
