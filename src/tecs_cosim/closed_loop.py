@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from citation_plant import Aircraft
-from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_autopilot import Autopilot, Commands, Diagnostics, GainSchedule, Limits, Measurement, Setpoint, TecsGains
 
 from .package_data import fmu_sources
 
@@ -22,6 +22,7 @@ PROFILE_PATH = (
     fmu_sources() / "tecs_controller" / "profiles" / "citation2.json"
 )  # the Citation's, which the FMU bundles
 _MEASURED = Measurement._fields
+_TRACED = Commands._fields + Diagnostics._fields  # the autopilot's signals in a Trace
 
 
 def measurement(outputs: dict[str, float]) -> Measurement:
@@ -61,7 +62,7 @@ def fly(
         measured = measurement(outputs)
         commands = autopilot.update(dt, sp, corrupt(t, measured) if corrupt else measured)
         plant_rows.append(list(outputs.values()))
-        ap_rows.append([float(x) for x in commands])
+        ap_rows.append([float(x) for x in (*commands, *autopilot.diagnostics)])
         sp_rows.append([sp.altitude, sp.airspeed])
         if i < n:
             aircraft.step(dt, commands.elevator, commands.throttle)
@@ -71,6 +72,6 @@ def fly(
     return Trace(
         time=np.arange(n + 1) * dt,
         plant={name: plant[:, k] for k, name in enumerate(aircraft.outputs())},
-        autopilot={name: ap[:, k] for k, name in enumerate(commands._fields)},
+        autopilot={name: ap[:, k] for k, name in enumerate(_TRACED)},
         setpoint={"altitude": sps[:, 0], "airspeed": sps[:, 1]},
     )

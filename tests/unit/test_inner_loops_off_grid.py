@@ -33,13 +33,13 @@ def _loops(altitude, airspeed, mass):
     g = GainSchedule.load(PROFILE_PATH).at(airspeed, altitude)
     s = control.tf("s")
     # elevator = -(kp + ki/s)(theta_c - theta) + kq q ; throttle = (kp + ki/s)(T_c - T)
-    pitch_pi = control.tf2ss(g["pitch_kp"] + g["pitch_ki"] / s, inputs="e_theta", outputs="u_theta", name="pitch_pi")
-    thrust_pi = control.tf2ss(g["throttle_kp"] + g["throttle_ki"] / s, inputs="e_T", outputs="dt_c", name="thrust_pi")
+    pitch_pi = control.tf2ss(g.pitch_kp + g.pitch_ki / s, inputs="e_theta", outputs="u_theta", name="pitch_pi")
+    thrust_pi = control.tf2ss(g.throttle_kp + g.throttle_ki / s, inputs="e_T", outputs="dt_c", name="thrust_pi")
     sums = [
         control.summing_junction(["theta_c", "-theta"], "e_theta", name="s1"),
         control.summing_junction(["T_c", "-T"], "e_T", name="s2"),
     ]
-    damper = control.tf2ss(control.tf([g["pitch_kq"]], [1]), inputs="q", outputs="u_q", name="damper")
+    damper = control.tf2ss(control.tf([g.pitch_kq], [1]), inputs="q", outputs="u_q", name="damper")
     elevator = control.summing_junction(["-u_theta", "u_q", "de_ext"], "de_c", name="s3")
     throttle = control.summing_junction(["dt_c", "dt_ext"], "dt_c2", name="s4")
     closed = control.interconnect(

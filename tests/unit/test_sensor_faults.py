@@ -305,10 +305,11 @@ def test_zeros_before_engagement_are_reported_and_held():
     autopilot = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits(), hold=(0.01, 0.3))
     zeros = measurement(dict.fromkeys(Measurement._fields, 0.0))
     commands = autopilot.update(DT, Setpoint(H0, V0), zeros)
-    assert commands.holding and (commands.elevator, commands.throttle) == (0.01, 0.3)
-    assert set(fault_names(commands.sensor_fault)) == {"true_airspeed", "mach", "mass", "max_thrust"}
-    commands = autopilot.update(DT, Setpoint(H0, V0), measurement(Aircraft().outputs()))
-    assert not commands.holding and commands.sensor_fault == 0
+    diagnostics = autopilot.diagnostics
+    assert diagnostics.holding and (commands.elevator, commands.throttle) == (0.01, 0.3)
+    assert set(fault_names(diagnostics.sensor_fault)) == {"true_airspeed", "mach", "mass", "max_thrust"}
+    autopilot.update(DT, Setpoint(H0, V0), measurement(Aircraft().outputs()))
+    assert not autopilot.diagnostics.holding and autopilot.diagnostics.sensor_fault == 0
 
 
 def _faulted_flight():

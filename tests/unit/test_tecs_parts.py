@@ -17,7 +17,8 @@ from tecs_autopilot import (
     Setpoint,
     TecsGains,
 )
-from tecs_autopilot.priority import FLOOR_RELEASE, PROTECTION_GAIN, floor_protection, pitch_channel_signals, select_mode
+from tecs_autopilot.envelope import FLOOR_RELEASE, floor_protection
+from tecs_autopilot.priority import PROTECTION_GAIN, pitch_channel_signals, select_mode
 from tecs_autopilot.schedule import bilinear
 from tecs_autopilot.tecs_core import EnergyChannel, outer_loop
 from tecs_cosim.closed_loop import PROFILE_PATH, measurement
@@ -114,8 +115,8 @@ def test_first_commands_equal_the_trim():
     commands = autopilot.update(0.02, Setpoint(out["altitude"], out["true_airspeed"]), measurement(out))
     assert commands.elevator == pytest.approx(aircraft.trim_point.elevator, abs=1e-9)
     assert commands.throttle == pytest.approx(aircraft.trim_point.throttle, abs=1e-9)
-    assert commands.thrust == pytest.approx(aircraft.trim_point.thrust, rel=1e-9)
-    assert not commands.holding
+    assert autopilot.diagnostics.thrust == pytest.approx(aircraft.trim_point.thrust, rel=1e-9)
+    assert not autopilot.diagnostics.holding
 
 
 def test_commands_held_until_a_valid_measurement():
@@ -123,7 +124,7 @@ def test_commands_held_until_a_valid_measurement():
     zeros = measurement(dict.fromkeys(Measurement._fields, 0.0))
     for _ in range(3):
         commands = autopilot.update(0.02, Setpoint(7000.0, 170.0), zeros)
-        assert (commands.elevator, commands.throttle, commands.holding) == (0.01, 0.3, True)
+        assert (commands.elevator, commands.throttle, autopilot.diagnostics.holding) == (0.01, 0.3, True)
     assert not autopilot.engaged
 
 

@@ -1,14 +1,17 @@
 """TECS autopilot (standard library only): the paper's pilot behavioural model.
 
-`controller.Autopilot` composes `tecs_core` (outer loop, energy channels), `priority` (SoECP and
-PoECP), `inner_loops` (scheduled throttle and pitch controllers), `schedule` (the gain table),
-`monitor` (sensor fault detection) and `profile` (an airframe's data).
+`controller.Autopilot` composes `monitor` (sensor fault detection), `envelope` (envelope
+protection), `tecs_core` (outer loop, the core with its energy channels), `priority` (SoECP, PoECP,
+altitude protection), `inner_loops` (scheduled throttle and pitch controllers), `schedule` (the gain
+table) and `profile` (an airframe's data); `parameters` builds it from the FMU's parameters,
+`notes` says what the FMU logs.
 """
 
-from .controller import Autopilot
+from .controller import Autopilot, Holds
+from .envelope import Envelope, EnvelopeProtection
 from .monitor import SensorMonitor
 from .profile import AircraftProfile
-from .schedule import GainSchedule
+from .schedule import GainSchedule, InnerGains
 from .signals import (
     ALTITUDE_PROTECTION,
     FAULT_BIT,
@@ -16,6 +19,9 @@ from .signals import (
     PATH_ON_ELEVATOR,
     SPEED_ON_ELEVATOR,
     Commands,
+    CoreOutput,
+    Diagnostics,
+    Guidance,
     Limits,
     Measurement,
     SensorLimits,
@@ -33,7 +39,14 @@ __all__ = [
     "AircraftProfile",
     "Autopilot",
     "Commands",
+    "CoreOutput",
+    "Diagnostics",
+    "Envelope",
+    "EnvelopeProtection",
     "GainSchedule",
+    "Guidance",
+    "Holds",
+    "InnerGains",
     "Limits",
     "Measurement",
     "SensorLimits",

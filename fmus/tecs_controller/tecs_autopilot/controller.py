@@ -1,5 +1,11 @@
 """The TECS autopilot: outer loop, TECS core, control priority, envelope protection and the
-scheduled inner loops, composed. `Autopilot.update(dt, setpoint, measurement) -> Commands`.
+scheduled inner loops, composed. `Autopilot.update(dt, setpoint, measurement) -> Commands`; the
+diagnostics of the step in `Autopilot.diagnostics`.
+
+A step is five named steps: measure (the sensor-fault monitor: what to fly on), protect the
+envelope (`envelope.py`: the airspeed range, the altitude floor), the outer loop (gamma_c and
+(V_dot/g)_c, with the altitude protection), the core with its control priority (`tecs_core.py`,
+`priority.py`: T_c and theta_c) and the inner loops (`inner_loops.py`: throttle and elevator).
 
 Sensor faults (monitor.py): every measured signal is checked each step. A faulted signal that has
 an estimate (altitude, airspeed, pitch angle, Mach, thrust, mass, max_thrust) is replaced by it and
@@ -21,18 +27,43 @@ command does not step.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
+from .envelope import Envelope, EnvelopeProtection, energy_rate_command
 from .inner_loops import PitchLoop, ThrottleLoop
 from .monitor import SensorMonitor
-from .priority import floor_protection, pitch_channel_signals, protected_path, select_mode
-from .schedule import GainSchedule
-from .signals import FAULT_BIT, G0, NORMAL, Commands, Limits, Measurement, SensorLimits, Setpoint, TecsGains
-from .tecs_core import EnergyChannel, clamp, outer_loop
+from .notes import step_notes
+from .schedule import GainSchedule, InnerGains
+from .signals import (
+    FAULT_BIT,
+    NORMAL,
+    OUTPUTS,
+    Commands,
+    CoreOutput,
+    Diagnostics,
+    Guidance,
+    Limits,
+    Measurement,
+    SensorLimits,
+    Setpoint,
+    TecsGains,
+)
+from .tecs_core import TecsCore, outer_loop
 
 # the estimated signals that switch an inner loop's feedback (max_thrust: the thrust command's clamp)
 _PITCH_FEEDBACK = FAULT_BIT["pitch_angle"] | FAULT_BIT["pitch_rate"]
 _THRUST_FEEDBACK = FAULT_BIT["thrust"] | FAULT_BIT["max_thrust"]
 _ESTIMATED_INNER = _PITCH_FEEDBACK | _THRUST_FEEDBACK
+
+
+@dataclass(slots=True)
+class Holds:
+    """Which loops hold their output (each holds its last one, which it keeps itself). A held loop
+    resumes bumpless the next time it runs."""
+
+    core: bool = False  # the TECS core (TecsCore.output)
+    pitch: bool = False  # the pitch loop (PitchLoop.elevator)
+    throttle: bool = False  # the throttle loop (ThrottleLoop.throttle)
 
 
 class Autopilot:
@@ -67,228 +98,221 @@ class Autopilot:
     ):
         self.schedule, self.gains, self.limits = schedule, gains, limits
         self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
-        self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
+        self.protection = EnvelopeProtection(schedule, limits)
+        self.core = TecsCore(gains, limits)
+        self.throttle_loop = ThrottleLoop(hold[1])
+        self.pitch_loop = PitchLoop(hold[0])
+        self.holds = Holds()
         self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates
         self.spacing = None  # time from the previous measurement to the next one [s]; None: same instant
-        self.thrust_channel = EnergyChannel()
-        self.pitch_channel = EnergyChannel()
-        self.throttle_loop = ThrottleLoop()
-        self.pitch_loop = PitchLoop()
         self.engaged = False
-        self.mode = NORMAL
-        self.protect_floor = False  # the altitude protection is engaged (priority.py)
-        self.pitch_base = 0.0  # pitch angle at engagement [rad]
-        self.last: Commands = Commands(hold[0], hold[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NORMAL, False, True, 0)
-
-    def speed_limits(self, m: Measurement) -> tuple[float, float]:
-        """Protected airspeed range [m/s]: V_min from the stall speed with a margin, V_max from M_MO."""
-        lim = self.limits
-        v_min = lim.stall_margin * self.schedule.stall_speed(m.altitude, m.mass)
-        v_max = (lim.max_operating_mach - lim.mach_margin) * m.true_airspeed / m.mach
-        return v_min, max(v_min, v_max)
+        self.commands = Commands(hold[0], hold[1])
+        self.diagnostics = Diagnostics(*self.core.output, NORMAL, False, True, 0)
 
     def engage(self, m: Measurement) -> bool:
         """Engage on a measurement without stepping (at initialization): the commands become the
         measured elevator and throttle. False if the measurement is not valid."""
         if m.problem(self.monitor.ranges):
-            self.last = self.last._replace(sensor_fault=self.monitor.invalid(m))
+            self.diagnostics = self.diagnostics._replace(sensor_fault=self.monitor.invalid(m))
             return False
         self._engage(m)
         self.spacing = None  # the first step's measurement is taken at this same instant
-        self.last = self.last._replace(
-            elevator=m.elevator,
-            throttle=m.throttle,
-            flight_path_angle=m.flight_path_angle,
-            acceleration=m.airspeed_rate / G0,
-            pitch=m.pitch_angle,
-            thrust=m.thrust,
-            airspeed=m.true_airspeed,
-            holding=False,
-            sensor_fault=0,
-        )
+        self._publish()
         return True
 
     def _engage(self, m: Measurement) -> None:
-        weight = m.mass * G0
-        accel = m.airspeed_rate / G0
-        self.thrust_channel.engage(m.thrust / weight, accel + m.flight_path_angle, self.gains.k_tp)
-        self.pitch_base = m.pitch_angle
-        self.pitch_channel.engage(0.0, m.flight_path_angle - accel, self.gains.k_ep)
+        self.core.engage(m)
         self.throttle_loop.engage(m.throttle)
         self.pitch_loop.engage(m.elevator)
-        self.mode = NORMAL
-        self.protect_floor = False
+        self.protection.floor = False
         self.engaged = True
-        self.held = [False, False, False]
+        self.holds = Holds()
         self.sources = 0
         self.monitor.start(m)
 
     def update(self, dt: float, setpoint: Setpoint, m: Measurement) -> Commands:
-        """One control step of `dt` [s].
+        """One control step of `dt` [s] on the setpoints and a measurement; the commands (the
+        diagnostics in `diagnostics`).
 
         Raises ValueError (and changes nothing) for a step size that is not finite and positive or a
         setpoint that is not finite. Before the first valid measurement the commands are held; after
         it, sensor faults are handled as the module says.
         """
-        if not (dt > 0.0 and math.isfinite(dt)):
-            raise ValueError(f"communication step size = {dt} s: it must be finite and positive")
-        for name, value in (("altitude_setpoint", setpoint.altitude), ("airspeed_setpoint", setpoint.airspeed)):
-            if not math.isfinite(value):
-                raise ValueError(f"{name} = {value} is not finite")
-        if not self.engaged:
-            if m.problem(self.monitor.ranges):
-                self.last = self.last._replace(holding=True, sensor_fault=self.monitor.invalid(m))
-                return self.last
-            self._engage(m)
-        elif self.spacing is None and not m.problem(self.monitor.ranges):
-            self.monitor.start(m)  # taken at the engagement's instant: the reference again
-        else:
-            self.monitor.update(self.spacing or dt, m)
-        self.spacing = dt
-        mon = self.monitor
-        m = mon.used
-        k, lim, last = self.gains, self.limits, self.last
-        inner = self.schedule.at(m.true_airspeed, m.altitude)
-        held = self.held
-        sources = mon.faults & _ESTIMATED_INNER
-        if sources != self.sources:  # an inner loop's feedback switches between measured and estimated:
-            held[1] = held[1] or bool((sources ^ self.sources) & _PITCH_FEEDBACK)  # re-anchor it
-            held[2] = held[2] or bool((sources ^ self.sources) & _THRUST_FEEDBACK)
-            self.sources = sources
-
-        if mon.core_ok:
-            weight = m.mass * G0
-            gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
-            v_min, v_max = self.speed_limits(m)
-            v_c = clamp(setpoint.airspeed, v_min, v_max)
-            h_c = max(setpoint.altitude, lim.min_altitude)
-            gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
-            self.protect_floor = floor_protection(
-                self.protect_floor, m.altitude, lim.min_altitude, lim.floor_band, gamma, gamma_c
-            )
-            if self.protect_floor:
-                speed = max(v_c, m.true_airspeed)
-                gamma_c = protected_path(gamma_c, h_c, m.altitude, speed, lim.max_flight_path_angle)
-            # the path speed priority may give away: below V_min all of it, except near the ground
-            lifted = m.true_airspeed < v_min and not self.protect_floor
-            gamma_floor = -math.inf if lifted else min(gamma_c, 0.0)
-            if held[0]:  # resume bumpless: the core's outputs continue from the held T_c and theta_c
-                self.thrust_channel.engage(last.thrust / weight, accel + gamma, k.k_tp, keep_flags=True)
-                _, feedback = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-                self.pitch_channel.engage((last.pitch - self.pitch_base) / inner["pitch_gain"], feedback, k.k_ep, True)
-                held[0] = False
-                held[1] = held[2] = True  # and the inner loops after it
-
-            mode = select_mode(
-                self.thrust_channel.at_upper,
-                self.thrust_channel.at_lower,
-                gamma_c,
-                gamma,
-                accel,
-                k.k_ecp,
-                m.true_airspeed < v_min,
-                m.true_airspeed > v_max,
-                self.protect_floor,
-            )
-            if mode != self.mode:
-                _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-                _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-                self.pitch_channel.transfer(old, new, k.k_ep)
-                self.mode = mode
-
-            energy_c = accel_c + gamma_c
-            if m.true_airspeed < v_min:  # below the protected speed a descent takes no thrust away (README)
-                energy_c = accel_c + max(gamma_c, 0.0)
-            thrust_c = weight * self.thrust_channel.update(
-                dt, energy_c, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
-            )
-            command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-            scale = inner["pitch_gain"]
-            u_lo, u_hi = (lim.min_pitch - self.pitch_base) / scale, (lim.max_pitch - self.pitch_base) / scale
-            pitch_c = self.pitch_base + scale * self.pitch_channel.update(
-                dt, command, feedback, k.k_ep, k.k_ei, min(u_lo, u_hi), max(u_lo, u_hi)
-            )
-            energy_error = (accel + gamma) - (accel_c + gamma_c)
-            distribution_error = (accel - gamma) - (accel_c - gamma_c)
+        _check(dt, setpoint)
+        m = self._measure(dt, m)
+        if m is None:  # no valid measurement yet
+            return self.commands
+        gains = self.schedule.at(m.true_airspeed, m.altitude)
+        if self.monitor.core_ok:
+            envelope = self.protection.envelope(setpoint, m)
+            core = self._core(dt, m, envelope, self._outer_loop(m, envelope), gains)
         else:  # hold the core: the inner loops fly the last pitch and thrust commands
-            held[0] = True
-            gamma_c, accel_c, pitch_c, thrust_c, v_c = (
-                last.flight_path_angle,
-                last.acceleration,
-                last.pitch,
-                last.thrust,
-                last.airspeed,
-            )
-            energy_error, distribution_error = last.energy_rate_error, last.distribution_rate_error
+            self.holds.core = True
+            core = self.core.output
+        self._inner_loops(dt, m, core, gains)
+        return self._publish()
 
-        if mon.throttle_ok:
-            if held[2]:
-                self.throttle_loop.resume(last.throttle, thrust_c, m.thrust, inner["throttle_kp"])
-                held[2] = False
-            throttle = self.throttle_loop.update(dt, thrust_c, m.thrust, inner["throttle_kp"], inner["throttle_ki"])
+    def advance(self, dt: float, setpoint: Setpoint, m: Measurement) -> list[str]:
+        """`update`, and the log messages of what it changed (`notes.step_notes`). `dt` [s]."""
+        engaged, before = self.engaged, self.diagnostics
+        self.update(dt, setpoint, m)
+        return step_notes(engaged, before, self.diagnostics, m, self.monitor)
+
+    def outputs(self) -> dict:
+        """The commands and diagnostics by the FMU's output names (`signals.OUTPUTS`)."""
+        return dict(zip(OUTPUTS, (*self.commands, *self.diagnostics)))
+
+    def _measure(self, dt: float, m: Measurement) -> Measurement | None:
+        """Measure: the sensor-fault monitor's step; the measurement to fly on (None before the
+        first valid one). Engages on the first valid measurement, re-anchors an inner loop whose
+        feedback switches between the measurement and its estimate.
+
+        Parameters
+        ----------
+        dt : float
+            Step [s].
+        m : Measurement
+            The measurement, as the sensors give it.
+        """
+        monitor = self.monitor
+        if not self.engaged:
+            if m.problem(monitor.ranges):
+                self.diagnostics = self.diagnostics._replace(holding=True, sensor_fault=monitor.invalid(m))
+                return None
+            self._engage(m)
+        elif self.spacing is None and not m.problem(monitor.ranges):
+            monitor.start(m)  # taken at the engagement's instant: the reference again
         else:
-            held[2] = True
-            throttle = last.throttle
-        if mon.pitch_ok:
-            if held[1]:
-                self.pitch_loop.resume(
-                    last.elevator, pitch_c, m.pitch_angle, m.pitch_rate, inner["pitch_kp"], inner["pitch_kq"]
-                )
-                held[1] = False
-            elevator = self.pitch_loop.update(
-                dt,
-                pitch_c,
-                m.pitch_angle,
-                m.pitch_rate,
-                inner["pitch_kp"],
-                inner["pitch_ki"],
-                inner["pitch_kq"],
-                (lim.elevator_min, lim.elevator_max),
+            monitor.update(self.spacing or dt, m)
+        self.spacing = dt
+        sources = monitor.faults & _ESTIMATED_INNER
+        if sources != self.sources:  # an inner loop's feedback switches between measured and estimated:
+            switched, holds = sources ^ self.sources, self.holds  # re-anchor it
+            holds.pitch = holds.pitch or bool(switched & _PITCH_FEEDBACK)
+            holds.throttle = holds.throttle or bool(switched & _THRUST_FEEDBACK)
+            self.sources = sources
+        return monitor.used
+
+    def _outer_loop(self, m: Measurement, envelope: Envelope) -> Guidance:
+        """The outer loop: gamma_c [rad] and (V_dot/g)_c [1] from the setpoints within the envelope,
+        with the altitude protection and the energy rate command (`envelope.py`).
+
+        Parameters
+        ----------
+        m : Measurement
+            What the autopilot flies on.
+        envelope : Envelope
+            The protected envelope and setpoints.
+        """
+        gamma_c, accel_c = outer_loop(
+            envelope.altitude_command, envelope.airspeed_command, m.altitude, m.true_airspeed, self.gains, self.limits
+        )
+        gamma_c, protected, path_floor = self.protection.protect_path(gamma_c, envelope, m)
+        return Guidance(gamma_c, accel_c, energy_rate_command(accel_c, gamma_c, envelope), path_floor, protected)
+
+    def _core(self, dt: float, m: Measurement, envelope: Envelope, guidance: Guidance, gains: InnerGains) -> CoreOutput:
+        """The core with its control priority: T_c [N] and theta_c [rad]; after a hold, it and the
+        inner loops after it resume bumpless.
+
+        Parameters
+        ----------
+        dt : float
+            Step [s].
+        m : Measurement
+            What the autopilot flies on.
+        envelope : Envelope
+            The protected envelope and setpoints.
+        guidance : Guidance
+            The outer loop's demands.
+        gains : InnerGains
+            The scheduled gains (the pitch channel's scale).
+        """
+        core, holds = self.core, self.holds
+        if holds.core:
+            core.resume(m, guidance, gains.pitch_gain)
+            holds.core = False
+            holds.pitch = holds.throttle = True
+        return core.update(
+            dt, m, guidance, envelope.airspeed_command, gains.pitch_gain, envelope.underspeed, envelope.overspeed
+        )
+
+    def _inner_loops(self, dt: float, m: Measurement, core: CoreOutput, gains: InnerGains) -> None:
+        """The inner loops: throttle [1] on T_c and elevator [rad] on theta_c; a loop that cannot
+        run holds its command, and resumes bumpless.
+
+        Parameters
+        ----------
+        dt : float
+            Step [s].
+        m : Measurement
+            What the autopilot flies on.
+        core : CoreOutput
+            T_c and theta_c.
+        gains : InnerGains
+            The scheduled gains.
+        """
+        monitor, holds = self.monitor, self.holds
+        if monitor.throttle_ok:
+            if holds.throttle:
+                self.throttle_loop.resume(core.thrust, m.thrust, gains.throttle_kp)
+                holds.throttle = False
+            self.throttle_loop.update(dt, core.thrust, m.thrust, gains)
+        else:
+            holds.throttle = True
+        if monitor.pitch_ok:
+            if holds.pitch:
+                self.pitch_loop.resume(core.pitch, m.pitch_angle, m.pitch_rate, gains)
+                holds.pitch = False
+            lim = self.limits
+            self.pitch_loop.update(
+                dt, core.pitch, m.pitch_angle, m.pitch_rate, gains, (lim.elevator_min, lim.elevator_max)
             )
         else:
-            held[1] = True
-            elevator = last.elevator
-        self.last = Commands(
-            elevator=elevator,
-            throttle=throttle,
-            flight_path_angle=gamma_c,
-            acceleration=accel_c,
-            pitch=pitch_c,
-            thrust=thrust_c,
-            airspeed=v_c,
-            energy_rate_error=energy_error,
-            distribution_rate_error=distribution_error,
-            priority=self.mode,
-            thrust_limited=self.thrust_channel.at_upper or self.thrust_channel.at_lower,
-            holding=held[0],
-            sensor_fault=mon.faults,
+            holds.pitch = True
+
+    def _publish(self) -> Commands:
+        """The commands and diagnostics of the step, from the loops' outputs."""
+        core = self.core
+        self.diagnostics = Diagnostics(
+            *core.output, core.mode, core.thrust_limited, self.holds.core, self.monitor.faults
         )
-        return self.last
+        self.commands = Commands(self.pitch_loop.elevator, self.throttle_loop.throttle)
+        return self.commands
 
     def get_state(self) -> dict:
+        """The autopilot's state (JSON-serializable), for `set_state`."""
         return {
             "engaged": self.engaged,
-            "mode": self.mode,
-            "protect_floor": self.protect_floor,
-            "pitch_base": self.pitch_base,
-            "thrust_channel": self.thrust_channel.state(),
-            "pitch_channel": self.pitch_channel.state(),
-            "throttle_integral": self.throttle_loop.integral,
-            "pitch_loop": [self.pitch_loop.base, self.pitch_loop.integral],
-            "last": list(self.last),
-            "held": list(self.held),
+            "core": self.core.state(),
+            "protect_floor": self.protection.floor,
+            "throttle_loop": [self.throttle_loop.integral, self.throttle_loop.throttle],
+            "pitch_loop": [self.pitch_loop.base, self.pitch_loop.integral, self.pitch_loop.elevator],
+            "commands": list(self.commands),
+            "diagnostics": list(self.diagnostics),
+            "holds": [self.holds.core, self.holds.pitch, self.holds.throttle],
             "sources": self.sources,
             "spacing": self.spacing,
             "monitor": self.monitor.get_state(),
         }
 
     def set_state(self, s: dict) -> None:
-        self.engaged, self.mode, self.pitch_base = s["engaged"], s["mode"], s["pitch_base"]
-        self.protect_floor = s["protect_floor"]
-        self.thrust_channel.restore(s["thrust_channel"])
-        self.pitch_channel.restore(s["pitch_channel"])
-        self.throttle_loop.integral = s["throttle_integral"]
-        self.pitch_loop.base, self.pitch_loop.integral = s["pitch_loop"]
-        self.last = Commands(*s["last"])
-        self.held, self.sources, self.spacing = list(s["held"]), s["sources"], s["spacing"]
+        """Continue from a `get_state`."""
+        self.engaged = s["engaged"]
+        self.core.restore(s["core"])
+        self.protection.floor = s["protect_floor"]
+        self.throttle_loop.integral, self.throttle_loop.throttle = s["throttle_loop"]
+        self.pitch_loop.base, self.pitch_loop.integral, self.pitch_loop.elevator = s["pitch_loop"]
+        self.commands = Commands(*s["commands"])
+        self.diagnostics = Diagnostics(*s["diagnostics"])
+        self.holds = Holds(*s["holds"])
+        self.sources, self.spacing = s["sources"], s["spacing"]
         self.monitor.set_state(s["monitor"])
+
+
+def _check(dt: float, setpoint: Setpoint) -> None:
+    """ValueError for a step size [s] that is not finite and positive or a setpoint that is not finite."""
+    if not (dt > 0.0 and math.isfinite(dt)):
+        raise ValueError(f"communication step size = {dt} s: it must be finite and positive")
+    for name, value in (("altitude_setpoint", setpoint.altitude), ("airspeed_setpoint", setpoint.airspeed)):
+        if not math.isfinite(value):
+            raise ValueError(f"{name} = {value} is not finite")

@@ -25,21 +25,20 @@ once the path is being given away (the aircraft descends more steeply than gamma
 holds the commanded path whatever the thrust does, as PoECP: the outer loop's h_c >= min_altitude
 keeps gamma_c from leading below the floor, and the thrust alone takes the speed. The pitch
 channel's loop gain is twice PoECP's (PROTECTION_GAIN), and below h_c the altitude error is
-corrected at FLOOR_RECOVERY instead of K_h (`protected_path`): PoECP alone lags a decelerating path
-by about 0.01 rad, 1 m/s of sink at 100 m/s (controller README). It latches until the aircraft
-climbs out of the band (by FLOOR_RELEASE more), so the modes do not chatter about a setpoint in the
-band. Only the stall protection wins over it: below the protected minimum speed at a thrust limit
-the elevator protects the speed (SoECP), but gives away no path below level flight (or the
-commanded descent) even then; so does the overspeed protection at idle (it pitches up).
+corrected faster than K_h (`envelope.protected_path`): PoECP alone lags a decelerating path by
+about 0.01 rad, 1 m/s of sink at 100 m/s (controller README). When it engages and releases (it
+latches, so the modes do not chatter about a setpoint in the band) is the envelope protection's
+(`envelope.floor_protection`). Only the stall protection wins over it: below the protected
+minimum speed at a thrust limit the elevator protects the speed (SoECP), but gives away no path
+below level flight (or the commanded descent) even then; so does the overspeed protection at idle
+(it pitches up).
 """
 
 from __future__ import annotations
 
 from .signals import ALTITUDE_PROTECTION, NORMAL, PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR
 
-FLOOR_RELEASE = 10.0  # the altitude protection ends this far above its band [m]
 PROTECTION_GAIN = 4.0  # the pitch channel acts on 4 gamma (PoECP: 2; 8 oscillated at 70 m/s) [1]
-FLOOR_RECOVERY = 0.2  # altitude error to vertical speed below h_c under the protection (K_h: 0.03) [1/s]
 
 
 def select_mode(
@@ -79,38 +78,3 @@ def pitch_channel_signals(
     if mode == PATH_ON_ELEVATOR:
         return 2.0 * gamma_c, 2.0 * gamma
     return gamma_c - accel_c, gamma - accel
-
-
-def floor_protection(engaged: bool, altitude: float, floor: float, band: float, gamma: float, gamma_c: float) -> bool:
-    """Whether the altitude protection is engaged this step.
-
-    Parameters
-    ----------
-    engaged : bool
-        Whether it was engaged the step before.
-    altitude, floor, band : float
-        Altitude, the altitude floor (min_altitude) and the height of the band above it [m].
-    gamma, gamma_c : float
-        Flight path angle and its command [rad].
-    """
-    if engaged:
-        return altitude <= floor + band + FLOOR_RELEASE
-    return altitude < floor + band and gamma < min(gamma_c, 0.0)
-
-
-def protected_path(gamma_c: float, altitude_command: float, altitude: float, speed: float, max_path: float) -> float:
-    """The flight path angle command under the altitude protection [rad]: below the altitude
-    command, the altitude error is corrected at FLOOR_RECOVERY [1/s] instead of K_h.
-
-    Parameters
-    ----------
-    gamma_c : float
-        The outer loop's flight path angle command [rad].
-    altitude_command, altitude : float
-        h_c (at least the floor) and h [m].
-    speed : float
-        The larger of the airspeed command and the airspeed [m/s].
-    max_path : float
-        Limit of the flight path angle command [rad].
-    """
-    return max(gamma_c, min(FLOOR_RECOVERY * (altitude_command - altitude) / speed, max_path))

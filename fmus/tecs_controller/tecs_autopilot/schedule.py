@@ -14,8 +14,21 @@ from __future__ import annotations
 import json
 from bisect import bisect_right
 from pathlib import Path
+from typing import NamedTuple
 
-GAIN_NAMES = ("throttle_kp", "throttle_ki", "pitch_kp", "pitch_ki", "pitch_kq", "pitch_gain")
+
+class InnerGains(NamedTuple):
+    """The scheduled inner-loop gains at one flight condition (a NamedTuple: one per step)."""
+
+    throttle_kp: float  # throttle per thrust error [1/N]
+    throttle_ki: float  # throttle per thrust error and second [1/(N s)]
+    pitch_kp: float  # elevator per pitch error [1]
+    pitch_ki: float  # elevator per pitch error and second [1/s]
+    pitch_kq: float  # elevator per pitch rate [s]
+    pitch_gain: float  # pitch command per unit of the pitch channel's output [rad]
+
+
+GAIN_NAMES = InnerGains._fields
 
 
 def _bracket(grid: list[float], x: float) -> tuple[int, float]:
@@ -52,21 +65,30 @@ class GainSchedule:
         for grid in (self.airspeeds, self.altitudes, self.stall_masses, self.stall_altitudes):
             if len(grid) < 2 or any(b <= a for a, b in zip(grid, grid[1:])):
                 raise ValueError("gain schedule grids must be increasing with at least two points")
+        self._tables = [self.gains[name] for name in GAIN_NAMES]  # in the order of InnerGains
 
     @classmethod
     def load(cls, path: Path) -> GainSchedule:
         return cls(json.loads(Path(path).read_text()))
 
-    def at(self, true_airspeed: float, altitude: float) -> dict[str, float]:
-        """All inner-loop gains at a flight condition (the cell is located once for all)."""
+    def at(self, true_airspeed: float, altitude: float) -> InnerGains:
+        """All inner-loop gains at a flight condition (the cell is located once for all).
+
+        Parameters
+        ----------
+        true_airspeed : float
+            True airspeed [m/s].
+        altitude : float
+            Altitude [m].
+        """
         i, wx = _bracket(self.airspeeds, true_airspeed)
         j, wy = _bracket(self.altitudes, altitude)
-        gains = {}
-        for name, table in self.gains.items():
+        gains = []
+        for table in self._tables:
             row0, row1 = table[j], table[j + 1]
             low = row0[i] + wx * (row0[i + 1] - row0[i])
-            gains[name] = low + wy * (row1[i] + wx * (row1[i + 1] - row1[i]) - low)
-        return gains
+            gains.append(low + wy * (row1[i] + wx * (row1[i + 1] - row1[i]) - low))
+        return InnerGains._make(gains)
 
     def stall_speed(self, altitude: float, mass: float) -> float:
         """1-g stall speed (true airspeed) [m/s] at an altitude [m] and mass [kg]."""

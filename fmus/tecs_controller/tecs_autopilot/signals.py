@@ -165,10 +165,38 @@ class SensorLimits:
 
 
 class Commands(NamedTuple):
-    """The autopilot's commands and the diagnostics behind them (a NamedTuple: one per step)."""
+    """The autopilot's two commands (a NamedTuple: one per step)."""
 
     elevator: float  # elevator command [rad]
     throttle: float  # throttle command [1]
+
+
+class Guidance(NamedTuple):
+    """What the outer loop asks of the TECS core, after the envelope protection."""
+
+    flight_path_angle: float  # gamma_c [rad]
+    acceleration: float  # (dV/dt / g)_c [1]
+    energy_rate: float  # the thrust channel's command, (dV/dt / g)_c + gamma_c as protected [1]
+    path_floor: float  # the lowest flight path angle speed priority may give away to [rad] (-inf: none)
+    altitude_protection: bool  # the altitude protection is engaged (envelope.py)
+
+
+class CoreOutput(NamedTuple):
+    """What the outer loop and the TECS core give the inner loops, with the errors behind it; kept
+    as it is while the core is held."""
+
+    flight_path_angle: float  # gamma_c [rad]
+    acceleration: float  # (dV/dt / g)_c [1]
+    pitch: float  # theta_c [rad]
+    thrust: float  # T_c [N]
+    airspeed: float  # airspeed command after envelope protection [m/s]
+    energy_rate_error: float  # E_dot - E_dot_c [1]
+    distribution_rate_error: float  # L_dot - L_dot_c [1]
+
+
+class Diagnostics(NamedTuple):
+    """Why the commands are what they are: the core's output and the autopilot's state."""
+
     flight_path_angle: float  # gamma_c [rad]
     acceleration: float  # (dV/dt / g)_c [1]
     pitch: float  # theta_c [rad]
@@ -180,3 +208,23 @@ class Commands(NamedTuple):
     thrust_limited: bool  # the thrust integrator is at its upper or lower clamp
     holding: bool  # the TECS core is held (no valid measurement yet, or a sensor fault it needs)
     sensor_fault: int  # bitmask of the faulted measured signals (FAULT_BIT)
+
+
+# The FMU's outputs, in the order of the Commands fields and then the Diagnostics fields.
+OUTPUTS = (
+    "elevator_command",
+    "throttle_command",
+    "flight_path_angle_command",
+    "acceleration_command",
+    "pitch_command",
+    "thrust_command",
+    "airspeed_command",
+    "energy_rate_error",
+    "distribution_rate_error",
+    "control_priority",
+    "thrust_limited",
+    "holding",
+    "sensor_fault",
+)
+assert len(OUTPUTS) == len(Commands._fields) + len(Diagnostics._fields)
+assert Diagnostics._fields[: len(CoreOutput._fields)] == CoreOutput._fields

@@ -14,10 +14,12 @@ With the paper's gains (K_P = -0.65, K_I = +0.20286) this is the sign convention
 
 from __future__ import annotations
 
-from .signals import G0, Limits, TecsGains
+from .priority import pitch_channel_signals, select_mode
+from .signals import G0, NORMAL, CoreOutput, Guidance, Limits, Measurement, TecsGains
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
+    """x limited to [lo, hi]."""
     return lo if x < lo else (hi if x > hi else x)
 
 
@@ -62,6 +64,8 @@ class EnergyChannel:
         self.integral += k_p * (old_feedback - new_feedback)
 
     def update(self, dt: float, command: float, feedback: float, k_p: float, k_i: float, lo: float, hi: float) -> float:
+        """One step of `dt` [s]: u for the command x_c and the feedback x, with the gains K_P, K_I
+        [1/s], the integral clamped so that u stays in [lo, hi]."""
         proportional = k_p * feedback
         integral = self.integral + dt * k_i * (command - feedback)
         upper, lower = hi - proportional, lo - proportional
@@ -71,7 +75,166 @@ class EnergyChannel:
         return proportional + self.integral
 
     def state(self) -> list:
+        """The channel's state, for `restore`."""
         return [self.integral, self.at_upper, self.at_lower]
 
     def restore(self, saved: list) -> None:
+        """Continue from a `state`."""
         self.integral, self.at_upper, self.at_lower = saved
+
+
+class TecsCore:
+    """The TECS core with its control priority: the thrust and pitch channels, which share the
+    outer loop's demands between thrust and elevator (NORMAL), or give one of them to the elevator
+    alone once the thrust sits at a limit (`priority.py`).
+
+    It keeps its last output, `output`, which is what the inner loops fly on while the core is held
+    and where it resumes from.
+
+    Parameters
+    ----------
+    gains : TecsGains
+        Outer-loop and core gains.
+    limits : Limits
+        The pitch command's limits (`min_pitch`, `max_pitch`).
+    """
+
+    def __init__(self, gains: TecsGains, limits: Limits):
+        self.gains, self.limits = gains, limits
+        self.thrust_channel = EnergyChannel()
+        self.pitch_channel = EnergyChannel()
+        self.mode = NORMAL  # the control priority
+        self.pitch_base = 0.0  # pitch angle at engagement [rad]
+        self.output = CoreOutput(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    @property
+    def thrust_limited(self) -> bool:
+        """The thrust integrator is at its upper or lower clamp."""
+        return self.thrust_channel.at_upper or self.thrust_channel.at_lower
+
+    def engage(self, m: Measurement) -> None:
+        """Start bumpless on a measurement: the outputs are the measured flight path angle, rate of
+        airspeed, pitch angle, thrust and airspeed."""
+        weight = m.mass * G0
+        accel = m.airspeed_rate / G0
+        k = self.gains
+        self.thrust_channel.engage(m.thrust / weight, accel + m.flight_path_angle, k.k_tp)
+        self.pitch_base = m.pitch_angle
+        self.pitch_channel.engage(0.0, m.flight_path_angle - accel, k.k_ep)
+        self.mode = NORMAL
+        held = self.output
+        self.output = CoreOutput(
+            m.flight_path_angle,
+            accel,
+            m.pitch_angle,
+            m.thrust,
+            m.true_airspeed,
+            held.energy_rate_error,
+            held.distribution_rate_error,
+        )
+
+    def resume(self, m: Measurement, guidance: Guidance, pitch_gain: float) -> None:
+        """After a hold: the outputs continue from the held T_c and theta_c, the clamp flags (hence
+        the control priority) as they were.
+
+        Parameters
+        ----------
+        m : Measurement
+            What the core flies on.
+        guidance : Guidance
+            The outer loop's demands.
+        pitch_gain : float
+            The scheduled pitch command per unit of the pitch channel's output [rad].
+        """
+        k, held = self.gains, self.output
+        gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
+        self.thrust_channel.engage(held.thrust / (m.mass * G0), accel + gamma, k.k_tp, keep_flags=True)
+        _, feedback = pitch_channel_signals(
+            self.mode, guidance.flight_path_angle, guidance.acceleration, gamma, accel, guidance.path_floor
+        )
+        self.pitch_channel.engage((held.pitch - self.pitch_base) / pitch_gain, feedback, k.k_ep, True)
+
+    def update(
+        self,
+        dt: float,
+        m: Measurement,
+        guidance: Guidance,
+        airspeed_command: float,
+        pitch_gain: float,
+        underspeed: bool,
+        overspeed: bool,
+    ) -> CoreOutput:
+        """One step of `dt` [s]: the control priority, then T_c and theta_c.
+
+        Parameters
+        ----------
+        dt : float
+            Step [s].
+        m : Measurement
+            What the core flies on.
+        guidance : Guidance
+            The outer loop's demands, after the envelope protection.
+        airspeed_command : float
+            V_c after the envelope protection [m/s] (passed through to the output).
+        pitch_gain : float
+            The scheduled pitch command per unit of the pitch channel's output [rad].
+        underspeed, overspeed : bool
+            The airspeed is below V_min, above V_max (`envelope.Envelope`).
+        """
+        k, lim = self.gains, self.limits
+        weight = m.mass * G0
+        gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
+        gamma_c, accel_c, gamma_floor = guidance.flight_path_angle, guidance.acceleration, guidance.path_floor
+        thrust_channel, pitch_channel = self.thrust_channel, self.pitch_channel
+        mode = select_mode(
+            thrust_channel.at_upper,
+            thrust_channel.at_lower,
+            gamma_c,
+            gamma,
+            accel,
+            k.k_ecp,
+            underspeed,
+            overspeed,
+            guidance.altitude_protection,
+        )
+        if mode != self.mode:
+            _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+            _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+            pitch_channel.transfer(old, new, k.k_ep)
+            self.mode = mode
+        thrust_c = weight * thrust_channel.update(
+            dt, guidance.energy_rate, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
+        )
+        command, feedback = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
+        base = self.pitch_base
+        u_lo, u_hi = (lim.min_pitch - base) / pitch_gain, (lim.max_pitch - base) / pitch_gain
+        pitch_c = base + pitch_gain * pitch_channel.update(
+            dt, command, feedback, k.k_ep, k.k_ei, min(u_lo, u_hi), max(u_lo, u_hi)
+        )
+        self.output = CoreOutput(
+            gamma_c,
+            accel_c,
+            pitch_c,
+            thrust_c,
+            airspeed_command,
+            (accel + gamma) - (accel_c + gamma_c),
+            (accel - gamma) - (accel_c - gamma_c),
+        )
+        return self.output
+
+    def state(self) -> dict:
+        """The core's state, for `restore`."""
+        return {
+            "mode": self.mode,
+            "pitch_base": self.pitch_base,
+            "thrust_channel": self.thrust_channel.state(),
+            "pitch_channel": self.pitch_channel.state(),
+            "output": list(self.output),
+        }
+
+    def restore(self, s: dict) -> None:
+        """Continue from a `state`."""
+        self.mode, self.pitch_base = s["mode"], s["pitch_base"]
+        self.thrust_channel.restore(s["thrust_channel"])
+        self.pitch_channel.restore(s["pitch_channel"])
+        self.output = CoreOutput(*s["output"])

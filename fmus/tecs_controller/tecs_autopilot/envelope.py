@@ -1,0 +1,150 @@
+"""Envelope protection: what the autopilot does to keep the aircraft inside its flight envelope.
+
+- **Airspeed range**: the airspeed command is kept within [V_min, V_max], V_min the 1-g stall speed
+  of the gain schedule times `stall_margin`, V_max from M_MO less `mach_margin` (at the speed of
+  sound the measurement implies, true_airspeed / mach).
+- **Underspeed**: below V_min a descent takes no thrust away (the energy rate command counts no
+  negative path), and speed priority may give away all of the path (the path floor is lifted),
+  except under the altitude protection; the control priority protects the speed (`priority.py`).
+- **Overspeed**: above V_max at idle, the control priority protects the speed (`priority.py`).
+- **Altitude floor**: the altitude command is at least `min_altitude`; within `floor_band` of it,
+  once the aircraft descends more steeply than gamma_c, the altitude protection engages and latches
+  until the aircraft climbs FLOOR_RELEASE above the band (`floor_protection`); under it the
+  altitude error below h_c is corrected at FLOOR_RECOVERY (`protected_path`) and the elevator holds
+  the path (the ALTITUDE_PROTECTION priority, `priority.py`).
+
+"Envelope" here is the flight envelope the autopilot protects, not the plant's valid domain.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from .schedule import GainSchedule
+from .signals import Limits, Measurement, Setpoint
+from .tecs_core import clamp
+
+FLOOR_RELEASE = 10.0  # the altitude protection ends this far above its band [m]
+FLOOR_RECOVERY = 0.2  # altitude error to vertical speed below h_c under the protection (K_h: 0.03) [1/s]
+
+
+class Envelope(NamedTuple):
+    """The protected envelope at one step and the setpoints within it (a NamedTuple: one per step)."""
+
+    min_airspeed: float  # V_min [m/s]
+    max_airspeed: float  # V_max, at least V_min [m/s]
+    airspeed_command: float  # V_c: the airspeed setpoint within [V_min, V_max] [m/s]
+    altitude_command: float  # h_c: the altitude setpoint, at least min_altitude [m]
+    underspeed: bool  # true airspeed below V_min
+    overspeed: bool  # true airspeed above V_max
+
+
+def speed_limits(
+    schedule: GainSchedule, limits: Limits, altitude: float, mass: float, true_airspeed: float, mach: float
+) -> tuple[float, float]:
+    """Protected airspeed range (V_min, V_max) [m/s], V_max at least V_min.
+
+    Parameters
+    ----------
+    schedule : GainSchedule
+        The aircraft's stall speeds.
+    limits : Limits
+        `stall_margin`, `max_operating_mach` and `mach_margin`.
+    altitude : float
+        Altitude [m].
+    mass : float
+        Mass [kg].
+    true_airspeed : float
+        True airspeed [m/s].
+    mach : float
+        Mach number [1] (with the airspeed: the speed of sound).
+    """
+    v_min = limits.stall_margin * schedule.stall_speed(altitude, mass)
+    v_max = (limits.max_operating_mach - limits.mach_margin) * true_airspeed / mach
+    return v_min, max(v_min, v_max)
+
+
+def floor_protection(engaged: bool, altitude: float, floor: float, band: float, gamma: float, gamma_c: float) -> bool:
+    """Whether the altitude protection is engaged this step.
+
+    Parameters
+    ----------
+    engaged : bool
+        Whether it was engaged the step before.
+    altitude, floor, band : float
+        Altitude, the altitude floor (min_altitude) and the height of the band above it [m].
+    gamma, gamma_c : float
+        Flight path angle and its command [rad].
+    """
+    if engaged:
+        return altitude <= floor + band + FLOOR_RELEASE
+    return altitude < floor + band and gamma < min(gamma_c, 0.0)
+
+
+def protected_path(gamma_c: float, altitude_command: float, altitude: float, speed: float, max_path: float) -> float:
+    """The flight path angle command under the altitude protection [rad]: below the altitude
+    command, the altitude error is corrected at FLOOR_RECOVERY [1/s] instead of K_h.
+
+    Parameters
+    ----------
+    gamma_c : float
+        The outer loop's flight path angle command [rad].
+    altitude_command, altitude : float
+        h_c (at least the floor) and h [m].
+    speed : float
+        The larger of the airspeed command and the airspeed [m/s].
+    max_path : float
+        Limit of the flight path angle command [rad].
+    """
+    return max(gamma_c, min(FLOOR_RECOVERY * (altitude_command - altitude) / speed, max_path))
+
+
+def energy_rate_command(acceleration_command: float, gamma_c: float, envelope: Envelope) -> float:
+    """The total energy rate command (V_dot/g)_c + gamma_c [1]; below V_min a descent takes no
+    thrust away (its gamma_c [rad] counts as level flight)."""
+    if envelope.underspeed:
+        return acceleration_command + max(gamma_c, 0.0)
+    return acceleration_command + gamma_c
+
+
+class EnvelopeProtection:
+    """The envelope protection of one autopilot, with the altitude protection's latch (`floor`).
+
+    Parameters
+    ----------
+    schedule : GainSchedule
+        The aircraft's stall speeds.
+    limits : Limits
+        The envelope's limits.
+    """
+
+    def __init__(self, schedule: GainSchedule, limits: Limits):
+        self.schedule, self.limits = schedule, limits
+        self.floor = False  # the altitude protection is engaged
+
+    def envelope(self, setpoint: Setpoint, m: Measurement) -> Envelope:
+        """The protected envelope at a measurement, and the setpoints (altitude [m], true
+        airspeed [m/s]) within it."""
+        v_min, v_max = speed_limits(self.schedule, self.limits, m.altitude, m.mass, m.true_airspeed, m.mach)
+        speed = m.true_airspeed
+        v_c = clamp(setpoint.airspeed, v_min, v_max)
+        return Envelope(
+            v_min, v_max, v_c, max(setpoint.altitude, self.limits.min_altitude), speed < v_min, speed > v_max
+        )
+
+    def protect_path(self, gamma_c: float, envelope: Envelope, m: Measurement) -> tuple[float, bool, float]:
+        """The altitude protection of the outer loop's flight path angle command `gamma_c` [rad]:
+        (gamma_c as protected [rad], whether the protection is engaged, the path floor [rad]: the
+        lowest flight path angle speed priority may give away to, -inf below V_min unless
+        protected)."""
+        lim = self.limits
+        self.floor = floor_protection(
+            self.floor, m.altitude, lim.min_altitude, lim.floor_band, m.flight_path_angle, gamma_c
+        )
+        if self.floor:
+            speed = max(envelope.airspeed_command, m.true_airspeed)
+            gamma_c = protected_path(gamma_c, envelope.altitude_command, m.altitude, speed, lim.max_flight_path_angle)
+        # the path speed priority may give away: below V_min all of it, except near the ground
+        lifted = envelope.underspeed and not self.floor
+        return gamma_c, self.floor, -math.inf if lifted else min(gamma_c, 0.0)

@@ -1,0 +1,46 @@
+"""The autopilot built from the FMU's parameter values: the gains, the limits and the sensor-fault
+bounds by name (the fields of `TecsGains`, `Limits` and `SensorLimits`), the commands held before
+engagement, and the checks across parameters the contract's ranges cannot make."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+from .controller import Autopilot
+from .profile import AircraftProfile
+from .signals import Limits, SensorLimits, TecsGains
+
+# Parameters that must be in this order, the first below the last (each is also within its own range
+# of the contract, which the FMI plumbing checks).
+ORDERED = (
+    ("elevator_min", "hold_elevator_command", "elevator_max"),
+    ("min_pitch", "max_pitch"),
+    ("mach_margin", "max_operating_mach"),
+)
+
+
+def _of(kind, values: dict):
+    return kind(**{f.name: float(values[f.name]) for f in fields(kind)})
+
+
+def check_order(values: dict) -> None:
+    """ValueError naming the parameters out of order (`ORDERED`). `values`: name -> value, SI."""
+    for names in ORDERED:
+        if not (values[names[0]] < values[names[-1]] and all(values[a] <= values[b] for a, b in zip(names, names[1:]))):
+            have = ", ".join(f"{n} = {values[n]!r}" for n in names)
+            raise ValueError(f"parameters out of order (need {' <= '.join(names)}, the ends unequal): {have}")
+
+
+def autopilot_from_parameters(profile: AircraftProfile, values: dict) -> Autopilot:
+    """The autopilot of an aircraft profile with the FMU's parameter values (name -> value, SI and
+    radians; every field of `TecsGains`, `Limits`, `SensorLimits`, and `hold_elevator_command` [rad],
+    `hold_throttle_command` [1]). ValueError if they are out of order."""
+    check_order(values)
+    return Autopilot(
+        profile.schedule,
+        _of(TecsGains, values),
+        _of(Limits, values),
+        hold=(float(values["hold_elevator_command"]), float(values["hold_throttle_command"])),
+        sensor_limits=_of(SensorLimits, values),
+        physical_ranges=profile.physical_ranges,
+    )
