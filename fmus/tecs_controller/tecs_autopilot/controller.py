@@ -107,13 +107,23 @@ class Autopilot:
         self.spacing = None  # time from the previous measurement to the next one [s]; None: same instant
         self.engaged = False
         self.commands = Commands(hold[0], hold[1])
-        self.diagnostics = Diagnostics(*self.core.output, NORMAL, False, True, 0)
+        self._diagnostics = Diagnostics(*self.core.output, NORMAL, False, True, 0)  # None: to be read off
+
+    @property
+    def diagnostics(self) -> Diagnostics:
+        """The diagnostics of the last step (read off the core, the holds and the monitor when asked)."""
+        if self._diagnostics is None:
+            core = self.core
+            self._diagnostics = Diagnostics(
+                *core.output, core.mode, core.thrust_limited, self.holds.core, self.monitor.faults
+            )
+        return self._diagnostics
 
     def engage(self, m: Measurement) -> bool:
         """Engage on a measurement without stepping (at initialization): the commands become the
         measured elevator and throttle. False if the measurement is not valid."""
         if m.problem(self.monitor.ranges):
-            self.diagnostics = self.diagnostics._replace(sensor_fault=self.monitor.invalid(m))
+            self._diagnostics = self.diagnostics._replace(sensor_fault=self.monitor.invalid(m))
             return False
         self._engage(m)
         self.spacing = None  # the first step's measurement is taken at this same instant
@@ -177,7 +187,7 @@ class Autopilot:
         monitor = self.monitor
         if not self.engaged:
             if m.problem(monitor.ranges):
-                self.diagnostics = self.diagnostics._replace(holding=True, sensor_fault=monitor.invalid(m))
+                self._diagnostics = self.diagnostics._replace(holding=True, sensor_fault=monitor.invalid(m))
                 return None
             self._engage(m)
         elif self.spacing is None and not m.problem(monitor.ranges):
@@ -271,11 +281,8 @@ class Autopilot:
             holds.pitch = True
 
     def _publish(self) -> Commands:
-        """The commands and diagnostics of the step, from the loops' outputs."""
-        core = self.core
-        self.diagnostics = Diagnostics(
-            *core.output, core.mode, core.thrust_limited, self.holds.core, self.monitor.faults
-        )
+        """The commands of the step, from the loops' outputs (the diagnostics: read off when asked)."""
+        self._diagnostics = None
         self.commands = Commands(self.pitch_loop.elevator, self.throttle_loop.throttle)
         return self.commands
 
@@ -303,7 +310,7 @@ class Autopilot:
         self.throttle_loop.integral, self.throttle_loop.throttle = s["throttle_loop"]
         self.pitch_loop.base, self.pitch_loop.integral, self.pitch_loop.elevator = s["pitch_loop"]
         self.commands = Commands(*s["commands"])
-        self.diagnostics = Diagnostics(*s["diagnostics"])
+        self._diagnostics = Diagnostics(*s["diagnostics"])
         self.holds = Holds(*s["holds"])
         self.sources, self.spacing = s["sources"], s["spacing"]
         self.monitor.set_state(s["monitor"])

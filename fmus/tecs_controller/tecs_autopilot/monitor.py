@@ -112,7 +112,7 @@ class _Pair:
 class SensorMonitor:
     """Fault detection on the measured signals. `start(m)` on a valid measurement, then `update`."""
 
-    fast = True  # take the fast path on quiet steps (it does what the general path does)
+    fast = True  # take the pre-check (`_plausible`): it spares a valid step the reasons of `_samples`
 
     def __init__(self, limits: SensorLimits, ranges: dict | None = None):
         """`limits`: the detection bounds; `ranges`: the physical range (low, high) of each measured
@@ -162,33 +162,22 @@ class SensorMonitor:
 
     def update(self, dt: float, m: Measurement) -> int:
         """Check a measurement sampled dt [s] after the previous one; return the fault bitmask."""
-        if self.fast and not self.faults and self._quiet(dt, m):
-            return 0
+        if dt != self._bounds_dt:
+            self._bounds_dt = dt
+            self._bounds = self._step_bounds(dt)
+        # the pre-check: with nothing faulted and every sample valid on its own, the step needs no
+        # reasons for bad samples and no fault handling unless one of the checks below fires
+        plain = self.fast and not self.faults and self._plausible(m)
         lim = self.limits
         t = self.time + dt
         self.time = t
         last, same_since, faulted = self.last, self.same_since, self.faulted
         previous_pitch = last[PITCH]
         same = [a == b for a, b in zip(m, last)]
-        bad = [""] * N  # why a sample is not valid on its own ("" if it is)
-        lows, highs = self._lows, self._highs
         for k in range(N):
-            value = m[k]
-            if not lows[k] <= value <= highs[k]:  # NaN fails too
-                bad[k] = "is not finite" if not math.isfinite(value) else f"is outside [{lows[k]:.4g}, {highs[k]:.4g}]"
             if not same[k]:
                 same_since[k] = t
-
-        # steps beyond what the aircraft can do (for a signal and its rate: the rate's physical range)
-        if dt != self._bounds_dt:
-            self._bounds_dt = dt
-            self._bounds = self._step_bounds(dt)
-        for k in _STEP_BOUNDED:
-            self._bound(m, bad, k, self._bounds[k], _UNITS[k])
-        self._bound(m, bad, MAX_THRUST, lim.thrust_tolerance * abs(self.last_good[MAX_THRUST]), "N")
-        for k in range(N):
-            if bad[k] and not faulted[k]:
-                self._fault(k, f"{FIELDS[k]} = {m[k]:.6g} {bad[k]}", t)
+        bad = [""] * N if plain else self._samples(m, t)  # why a sample is not valid on its own ("" if it is)
 
         # analytic redundancy; the airspeed first: the altitude's rate needs it
         altitude_pair, airspeed_pair, pitch_pair = self.pairs
@@ -203,18 +192,25 @@ class SensorMonitor:
         mach = self._mach(m, same, bad, dt, t, airspeed if airspeed_ok else None)
         max_thrust = m.max_thrust if not faulted[MAX_THRUST] else self.last_good[MAX_THRUST]
         self._thrust(m, same, bad, dt, t, max_thrust)
+        self.last = m
+        if True not in faulted:  # nothing faulted (the checks above fired none)
+            self.last_good = m
+            self.faults = 0
+            self.core_ok = self.pitch_ok = self.throttle_ok = True
+            self.used = m
+            return 0
         self._alone(MASS, m, bad, dt, t)
         self._alone(MAX_THRUST, m, bad, dt, t)
         self._alone(ELEVATOR, m, bad, dt, t)
 
         faults = 0
-        good = self.last_good
+        good = list(self.last_good)
         for k in range(N):
             if faulted[k]:
                 faults |= _BITS[k]
             else:
                 good[k] = m[k]
-        self.last = list(m)
+        self.last_good = good
         self.faults = faults
 
         # which loops can run, and on what
@@ -258,83 +254,46 @@ class SensorMonitor:
         )
         return faults
 
-    def _quiet(self, dt: float, m: Measurement) -> bool:
-        """The fast path of a step with no signal faulted: if no check comes near firing, the
-        bookkeeping of the general path and True; else False, and nothing has changed."""
-        lim, last = self.limits, self.last
-        if dt != self._bounds_dt:
-            self._bounds_dt = dt
-            self._bounds = self._step_bounds(dt)
+    def _plausible(self, m: Measurement) -> bool:
+        """The pre-check: every sample in its physical range and within its one-step bound (so
+        `_samples` would find nothing), nothing else checked."""
+        last = self.last
         for value, value0, low, high, bound in zip(m, last, self._lows, self._highs, self._bounds):
             if not (low <= value <= high and abs(value - value0) <= bound):
                 return False
-        h, v, g, vd, th, q, mach, mass, thrust, max_thrust, de, throttle = m
-        h0, v0, g0, vd0, th0, q0, mach0, mass0, thrust0, max_thrust0, de0, throttle0 = last
-        if not abs(max_thrust - max_thrust0) <= lim.thrust_tolerance * max_thrust0:
-            return False
-        t = self.time + dt
-        freeze = lim.freeze_time - _SLACK
-        since = self.same_since
-        forget = 1.0 - dt / lim.disagreement_time
-        pairs = self.pairs
-        new = []  # per pair: rate, moved, missed, disagreement
-        for p, x, x0, same_rate, rate, tol in (
-            (pairs[0], h, h0, g == g0, v * math.sin(g), lim.altitude_tolerance),
-            (pairs[1], v, v0, vd == vd0, vd, lim.airspeed_tolerance),
-            (pairs[2], th, th0, q == q0, q, lim.pitch_tolerance),
-        ):
-            if p.rate is None:
-                return False
-            increment = 0.5 * dt * (rate + p.rate)
-            residual = (x - x0) - increment
-            disagreement = p.disagreement * forget + residual
-            if x == x0:
-                moved = p.moved + increment
-                if t - since[p.x] >= freeze and abs(moved) > tol:
-                    return False
-            else:
-                moved = 0.0
-                if abs(residual) > tol:
-                    return False
-            if same_rate:
-                missed = p.missed + residual
-                if t - since[p.rate_signal] >= freeze and abs(missed) > tol:
-                    return False
-            else:
-                missed = 0.0
-            if abs(disagreement) > tol and x != x0 and not same_rate:
-                return False
-            new.append((rate, moved, missed, disagreement, x))
-        sound = v / mach
-        tol = lim.sound_speed_tolerance
-        sound_at_run = self.sound_speed_at_run if mach == mach0 else sound
-        if abs(sound - self.sound_speed) > tol:
-            return False
-        if mach == mach0 and t - since[MACH] >= freeze and sound_at_run is not None and abs(sound - sound_at_run) > tol:
-            return False
-        tol = lim.thrust_tolerance
-        if not abs((thrust - thrust0) / max_thrust) <= lim.max_spool_rate * dt + tol:
-            return False
-        share = thrust / max_thrust
-        if not abs(share - throttle) <= tol:
-            return False
+        thrust, max_thrust = m.thrust, m.max_thrust
+        lim = self.limits
+        return (
+            abs(max_thrust - last[MAX_THRUST]) <= lim.thrust_tolerance * abs(self.last_good[MAX_THRUST])
+            and abs((thrust - last[THRUST]) / max_thrust) <= lim.max_spool_rate * self._bounds_dt + lim.thrust_tolerance
+        )
 
-        # quiet: the general path's bookkeeping
-        self.time = t
+    def _samples(self, m: Measurement, t: float) -> list:
+        """Why each sample is not valid on its own ("" if it is): not finite, outside its physical
+        range, or a step beyond what the aircraft can do in one step (for a signal and its rate: the
+        rate's physical range; thrust: the spool rate); a signal not faulted yet is declared faulted."""
+        lim, faulted = self.limits, self.faulted
+        bad = [""] * N
+        lows, highs = self._lows, self._highs
         for k in range(N):
-            if m[k] != last[k]:
-                since[k] = t
-        for p, (rate, moved, missed, disagreement, x) in zip(pairs, new):
-            p.rate, p.moved, p.missed, p.disagreement, p.estimate, p.check = rate, moved, missed, disagreement, x, 0.0
-        self.sound_speed, self.sound_speed_at_run = sound, sound_at_run
-        if thrust != thrust0:
-            self.throttle_at_run = throttle
-        if throttle != throttle0:
-            self.share_at_run = share
-        self.last = list(m)
-        self.last_good = list(m)
-        self.used = m
-        return True
+            value = m[k]
+            if not lows[k] <= value <= highs[k]:  # NaN fails too
+                bad[k] = "is not finite" if not math.isfinite(value) else f"is outside [{lows[k]:.4g}, {highs[k]:.4g}]"
+        for k in _STEP_BOUNDED:
+            self._bound(m, bad, k, self._bounds[k], _UNITS[k])
+        self._bound(m, bad, MAX_THRUST, lim.thrust_tolerance * abs(self.last_good[MAX_THRUST]), "N")
+        for k in range(N):
+            if bad[k] and not faulted[k]:
+                self._fault(k, f"{FIELDS[k]} = {m[k]:.6g} {bad[k]}", t)
+        if not bad[THRUST]:  # the spool bound, on the max_thrust flown on
+            max_thrust = m.max_thrust if not faulted[MAX_THRUST] else self.last_good[MAX_THRUST]
+            step = (m.thrust - self.last[THRUST]) / max_thrust
+            bound = lim.max_spool_rate * self._bounds_dt + lim.thrust_tolerance
+            if not abs(step) <= bound:
+                bad[THRUST] = f"jumped by {step:+.4g} x max_thrust in one step (bound {bound:.4g})"
+                if not faulted[THRUST]:
+                    self._fault(THRUST, f"thrust = {m.thrust:.6g} {bad[THRUST]}", t)
+        return bad
 
     def _step_bounds(self, dt: float) -> list:
         """The one-step bounds of the signals for a step dt (inf: checked otherwise)."""
@@ -486,16 +445,9 @@ class SensorMonitor:
         return None if airspeed is None else airspeed / self.sound_speed
 
     def _thrust(self, m: Measurement, same: list, bad: list, dt: float, t: float, max_thrust: float) -> None:
-        """Check thrust against throttle x max_thrust, and the thrust's own spool bound."""
+        """Check thrust against throttle x max_thrust (its spool bound: `_samples`)."""
         lim, faulted = self.limits, self.faulted
         tol = lim.thrust_tolerance
-        if not bad[THRUST]:
-            step = (m.thrust - self.last[THRUST]) / max_thrust
-            bound = lim.max_spool_rate * dt + tol
-            if not abs(step) <= bound:
-                bad[THRUST] = f"jumped by {step:+.4g} x max_thrust in one step (bound {bound:.4g})"
-                if not faulted[THRUST]:
-                    self._fault(THRUST, f"thrust = {m.thrust:.6g} {bad[THRUST]}", t)
         share = None if bad[THRUST] else m.thrust / max_thrust
         if not same[THRUST]:
             self.throttle_at_run = m.throttle
