@@ -54,6 +54,8 @@ from .tecs_core import TecsCore, outer_loop
 _PITCH_FEEDBACK = FAULT_BIT["pitch_angle"] | FAULT_BIT["pitch_rate"]
 _THRUST_FEEDBACK = FAULT_BIT["thrust"] | FAULT_BIT["max_thrust"]
 _ESTIMATED_INNER = _PITCH_FEEDBACK | _THRUST_FEEDBACK
+# NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor (half the cost)
+_new = tuple.__new__
 
 
 @dataclass(slots=True)
@@ -218,7 +220,8 @@ class Autopilot:
             envelope.altitude_command, envelope.airspeed_command, m.altitude, m.true_airspeed, self.gains, self.limits
         )
         gamma_c, protected, path_floor = self.protection.protect_path(gamma_c, envelope, m)
-        return Guidance(gamma_c, accel_c, energy_rate_command(accel_c, gamma_c, envelope), path_floor, protected)
+        energy_rate = energy_rate_command(accel_c, gamma_c, envelope)
+        return _new(Guidance, (gamma_c, accel_c, energy_rate, path_floor, protected))
 
     def _core(self, dt: float, m: Measurement, envelope: Envelope, guidance: Guidance, gains: InnerGains) -> CoreOutput:
         """The core with its control priority: T_c [N] and theta_c [rad]; after a hold, it and the
@@ -283,7 +286,7 @@ class Autopilot:
     def _publish(self) -> Commands:
         """The commands of the step, from the loops' outputs (the diagnostics: read off when asked)."""
         self._diagnostics = None
-        self.commands = Commands(self.pitch_loop.elevator, self.throttle_loop.throttle)
+        self.commands = _new(Commands, (self.pitch_loop.elevator, self.throttle_loop.throttle))
         return self.commands
 
     def get_state(self) -> dict:

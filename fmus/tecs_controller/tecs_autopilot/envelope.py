@@ -27,6 +27,8 @@ from .tecs_core import clamp
 
 FLOOR_RELEASE = 10.0  # the altitude protection ends this far above its band [m]
 FLOOR_RECOVERY = 0.2  # altitude error to vertical speed below h_c under the protection (K_h: 0.03) [1/s]
+# NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor (half the cost)
+_new = tuple.__new__
 
 
 class Envelope(NamedTuple):
@@ -129,9 +131,8 @@ class EnvelopeProtection:
         v_min, v_max = speed_limits(self.schedule, self.limits, m.altitude, m.mass, m.true_airspeed, m.mach)
         speed = m.true_airspeed
         v_c = clamp(setpoint.airspeed, v_min, v_max)
-        return Envelope(
-            v_min, v_max, v_c, max(setpoint.altitude, self.limits.min_altitude), speed < v_min, speed > v_max
-        )
+        altitude = max(setpoint.altitude, self.limits.min_altitude)
+        return _new(Envelope, (v_min, v_max, v_c, altitude, speed < v_min, speed > v_max))
 
     def protect_path(self, gamma_c: float, envelope: Envelope, m: Measurement) -> tuple[float, bool, float]:
         """The altitude protection of the outer loop's flight path angle command `gamma_c` [rad]:

@@ -56,6 +56,7 @@ What is flown on (`used`), per faulted signal:
 from __future__ import annotations
 
 import math
+from operator import eq
 
 from .signals import FAULT_BIT, PHYSICAL_RANGES, Measurement, SensorLimits
 
@@ -173,10 +174,11 @@ class SensorMonitor:
         self.time = t
         last, same_since, faulted = self.last, self.same_since, self.faulted
         previous_pitch = last[PITCH]
-        same = [a == b for a, b in zip(m, last)]
-        for k in range(N):
-            if not same[k]:
-                same_since[k] = t
+        same = list(map(eq, m, last))
+        if False in same:
+            for k in range(N):
+                if not same[k]:
+                    same_since[k] = t
         bad = [""] * N if plain else self._samples(m, t)  # why a sample is not valid on its own ("" if it is)
 
         # analytic redundancy; the airspeed first: the altitude's rate needs it
@@ -347,29 +349,31 @@ class SensorMonitor:
         self, p: _Pair, m: Measurement, same: list, bad: list, dt: float, t: float, rate, tol: float, unit: str
     ) -> None:
         """Check a signal x against its rate (None: no valid rate sample)."""
-        lim, faulted = self.limits, self.faulted
+        faulted = self.faulted
         ix, ir = p.x, p.rate_signal
-        name, rate_name = FIELDS[ix], FIELDS[ir]
-        x = m[ix]
-        increment = None if rate is None or p.rate is None else 0.5 * dt * (rate + p.rate)
+        x, same_x, same_rate, x_faulted, rate_faulted = m[ix], same[ix], same[ir], faulted[ix], faulted[ir]
+        previous_rate = p.rate
+        increment = None if rate is None or previous_rate is None else 0.5 * dt * (rate + previous_rate)
         residual = None
         if increment is not None and not bad[ix]:
             residual = (x - self.last[ix]) - increment
             if not math.isfinite(residual):  # the previous sample was not
                 residual = None
         p.rate = rate
-        if not same[ix] or faulted[ir]:
+        if not same_x or rate_faulted:
             p.moved = 0.0
         elif increment is not None:
             p.moved += increment
-        p.missed = p.missed + residual if same[ir] and residual is not None and not faulted[ix] else 0.0
-        frozen_x = self._frozen(same, ix, t) and abs(p.moved) > tol
-        frozen_rate = self._frozen(same, ir, t) and abs(p.missed) > tol
+        p.missed = p.missed + residual if same_rate and residual is not None and not x_faulted else 0.0
+        frozen_x = same_x and self._frozen(same, ix, t) and abs(p.moved) > tol
+        frozen_rate = same_rate and self._frozen(same, ir, t) and abs(p.missed) > tol
 
-        if not faulted[ix] and not faulted[ir]:
+        if not x_faulted and not rate_faulted:
+            lim = self.limits
             if residual is not None:
                 p.disagreement = p.disagreement * (1.0 - dt / lim.disagreement_time) + residual
-                if abs(residual) > tol and not same[ix]:
+                name, rate_name = FIELDS[ix], FIELDS[ir]
+                if abs(residual) > tol and not same_x:
                     self._fault(ix, f"{name} jumped by {residual:+.4g} {unit} from its rate's integral", t)
                     p.missed = 0.0
                 elif frozen_x:
@@ -379,7 +383,7 @@ class SensorMonitor:
                 elif frozen_rate:
                     what = f"{name} moved {p.missed:+.4g} {unit} more than it says"
                     self._fault(ir, f"{rate_name} frozen at {m[ir]:.6g}: {what}", t)
-                elif abs(p.disagreement) > tol and not same[ix] and not same[ir]:
+                elif abs(p.disagreement) > tol and not same_x and not same_rate:
                     what = f"{p.disagreement:+.4g} {unit} over {lim.disagreement_time:g} s"
                     self._fault(ir, f"{rate_name} disagrees with {name}: {what}", t)
             if not faulted[ix]:
@@ -422,7 +426,8 @@ class SensorMonitor:
         if not same[MACH]:
             self.sound_speed_at_run = sound
         frozen = (
-            self._frozen(same, MACH, t)
+            same[MACH]
+            and self._frozen(same, MACH, t)
             and sound is not None
             and self.sound_speed_at_run is not None
             and abs(sound - self.sound_speed_at_run) > tol
@@ -456,9 +461,10 @@ class SensorMonitor:
         consistent = None  # None: cannot be checked
         if share is not None and not bad[THROTTLE] and not faulted[MAX_THRUST]:
             consistent = abs(share - m.throttle) <= tol
-        frozen_thrust = self._frozen(same, THRUST, t) and not bad[THROTTLE]
+        frozen_thrust = same[THRUST] and self._frozen(same, THRUST, t) and not bad[THROTTLE]
         frozen_thrust = frozen_thrust and abs(m.throttle - self.throttle_at_run) > tol
-        frozen_throttle = self._frozen(same, THROTTLE, t) and share is not None and self.share_at_run is not None
+        frozen_throttle = same[THROTTLE] and self._frozen(same, THROTTLE, t)
+        frozen_throttle = frozen_throttle and share is not None and self.share_at_run is not None
         frozen_throttle = frozen_throttle and abs(share - self.share_at_run) > tol
         if consistent is False and not faulted[THRUST] and not faulted[THROTTLE]:
             if frozen_thrust:

@@ -29,6 +29,8 @@ class InnerGains(NamedTuple):
 
 
 GAIN_NAMES = InnerGains._fields
+# NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor (half the cost)
+_new = tuple.__new__
 
 
 def _bracket(grid: list[float], x: float) -> tuple[int, float]:
@@ -88,7 +90,7 @@ class GainSchedule:
             row0, row1 = table[j], table[j + 1]
             low = row0[i] + wx * (row0[i + 1] - row0[i])
             gains.append(low + wy * (row1[i] + wx * (row1[i + 1] - row1[i]) - low))
-        return InnerGains._make(gains)
+        return _new(InnerGains, gains)
 
     def stall_speed(self, altitude: float, mass: float) -> float:
         """1-g stall speed (true airspeed) [m/s] at an altitude [m] and mass [kg]."""

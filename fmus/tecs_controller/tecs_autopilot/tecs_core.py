@@ -17,6 +17,9 @@ from __future__ import annotations
 from .priority import pitch_channel_signals, select_mode
 from .signals import G0, NORMAL, CoreOutput, Guidance, Limits, Measurement, TecsGains
 
+# NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor (half the cost)
+_new = tuple.__new__
+
 
 def clamp(x: float, lo: float, hi: float) -> float:
     """x limited to [lo, hi]."""
@@ -211,14 +214,17 @@ class TecsCore:
         pitch_c = base + pitch_gain * pitch_channel.update(
             dt, command, feedback, k.k_ep, k.k_ei, min(u_lo, u_hi), max(u_lo, u_hi)
         )
-        self.output = CoreOutput(
-            gamma_c,
-            accel_c,
-            pitch_c,
-            thrust_c,
-            airspeed_command,
-            (accel + gamma) - (accel_c + gamma_c),
-            (accel - gamma) - (accel_c - gamma_c),
+        self.output = _new(
+            CoreOutput,
+            (
+                gamma_c,
+                accel_c,
+                pitch_c,
+                thrust_c,
+                airspeed_command,
+                (accel + gamma) - (accel_c + gamma_c),
+                (accel - gamma) - (accel_c - gamma_c),
+            ),
         )
         return self.output
 
