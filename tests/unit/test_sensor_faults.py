@@ -321,8 +321,9 @@ def _faulted_flight():
     )
 
 
-def test_the_fast_path_is_the_general_path(monkeypatch):
-    """The monitor's fast path (quiet steps) does exactly what its general path does."""
+def test_the_pre_check_changes_nothing(monkeypatch):
+    """The monitor's pre-check (it spares a step whose samples are all valid the reasons of bad
+    samples) changes nothing: the flight with it and without it are the same, bit for bit."""
     fast = _faulted_flight()
     monkeypatch.setattr(SensorMonitor, "fast", False)
     general = _faulted_flight()
