@@ -342,10 +342,10 @@ def test_state_saved_during_a_fault_continues_identically():
         for i in range(first, first + steps):
             c = autopilot.update(DT, climb(i * DT), corrupt(i * DT, measurement(aircraft.outputs())))
             aircraft.step(DT, c.elevator, c.throttle)
-        return c
+        return c, autopilot.diagnostics
 
     run(0, 500)  # 10 s: inside the fault
-    assert autopilot.last.sensor_fault
+    assert autopilot.diagnostics.sensor_fault
     saved = json.loads(json.dumps(autopilot.get_state()))  # as the FMU serializes it
     saved_aircraft = aircraft.get_state()
     first = run(500, 500)
