@@ -76,8 +76,10 @@ def test_the_physical_ranges_are_the_profiles():
     m = Measurement(**TRIM)
     citation = Autopilot(AircraftProfile(CITATION).schedule, TecsGains(), Limits())
     other = Autopilot(heavy.schedule, TecsGains(), Limits(), physical_ranges=heavy.physical_ranges)
-    assert citation.update(0.02, Setpoint(7000.0, 168.6), m).sensor_fault == FAULT_BIT["mass"]
-    assert other.update(0.02, Setpoint(7000.0, 168.6), m).sensor_fault == 0
+    citation.update(0.02, Setpoint(7000.0, 168.6), m)
+    other.update(0.02, Setpoint(7000.0, 168.6), m)
+    assert citation.diagnostics.sensor_fault == FAULT_BIT["mass"] and citation.diagnostics.holding
+    assert other.diagnostics.sensor_fault == 0 and not other.diagnostics.holding
 
 
 @pytest.fixture(scope="module")
