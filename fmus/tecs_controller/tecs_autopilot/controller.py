@@ -116,8 +116,8 @@ class Autopilot:
         """The diagnostics of the last step (read off the core, the holds and the monitor when asked)."""
         if self._diagnostics is None:
             core = self.core
-            self._diagnostics = Diagnostics(
-                *core.output, core.mode, core.thrust_limited, self.holds.core, self.monitor.faults
+            self._diagnostics = _new(
+                Diagnostics, (*core.output, core.mode, core.thrust_limited, self.holds.core, self.monitor.faults)
             )
         return self._diagnostics
 
@@ -172,7 +172,7 @@ class Autopilot:
 
     def outputs(self) -> dict:
         """The commands and diagnostics by the FMU's output names (`signals.OUTPUTS`)."""
-        return dict(zip(OUTPUTS, (*self.commands, *self.diagnostics)))
+        return dict(zip(OUTPUTS, self.commands + self.diagnostics))
 
     def _measure(self, dt: float, m: Measurement) -> Measurement | None:
         """Measure: the sensor-fault monitor's step; the measurement to fly on (None before the
