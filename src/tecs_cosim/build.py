@@ -262,9 +262,12 @@ def build_autopilot(profile: Path, dest: Path) -> Path:
 
 
 def build_all(dest: Path) -> list[Path]:
-    """Build every FMU of the project into `dest`, then one .ssp per scenario; returns their paths."""
+    """Build every FMU of the project into `dest`, then one .ssp per scenario and its closed loop as
+    one FMU (`container_build.py`); returns their paths."""
+    from .container_build import build_container
     from .scenarios import SCENARIOS
     from .ssp import pack
 
     fmus = [build_fmu(source, dest) for source in SOURCES]
-    return fmus + [pack(name, dest, dest) for name in SCENARIOS]
+    packages = [pack(name, dest, dest) for name in SCENARIOS]
+    return fmus + packages + [build_container(package, dest) for package in packages]

@@ -480,6 +480,21 @@ def build(args: argparse.Namespace) -> int:
     return 0
 
 
+def build_container(args: argparse.Namespace) -> int:
+    """Build the closed-loop FMU of a scenario or of any SSP package."""
+    from .container_build import build_container as build
+
+    _, ssp = _target(args.target, args.dist)
+    writable_folder(args.dest, "--dest")
+    try:
+        fmu = build(ssp, args.dest, args.step)
+    except RunError as error:
+        _print_error(f"{args.target}: {message(error)}")
+        return EXIT_BAD_INPUT
+    print(f"built {fmu}")
+    return 0
+
+
 def host_env(args: argparse.Namespace) -> int:
     from .host_env import shell_lines
 
@@ -604,12 +619,27 @@ def build_parser() -> argparse.ArgumentParser:
 
     build_p = commands.add_parser(
         "build",
-        help="build the three FMUs and one SSP package per scenario",
-        description="Build Aircraft3DoF.fmu, TecsController.fmu, SetpointSchedule.fmu and <scenario>.ssp "
-        "for every scenario from the installed package's FMU sources (what python build_fmus.py does).",
+        help="build the FMUs, one SSP package and one closed-loop FMU per scenario",
+        description="Build Aircraft3DoF.fmu, TecsController.fmu, SetpointSchedule.fmu, JSBSimAircraft.fmu, "
+        "<scenario>.ssp and its closed loop as one FMU, <scenario with _ for ->.fmu (build-container), for every "
+        "scenario from the installed package's FMU sources (what python build_fmus.py does).",
     )
     build_p.add_argument("--dest", type=Path, default=DEFAULT_DIST, help="output folder (default: dist)")
     build_p.set_defaults(func=build)
+
+    container_p = commands.add_parser(
+        "build-container",
+        help="build the closed loop of a scenario or of any SSP package as one FMU",
+        description="Build <dest>/<name>.fmu (the package's file name as a C identifier, e.g. airspeed_step.fmu): "
+        "an FMI 2.0 co-simulation FMU holding the package's FMUs, wired by its connections and stepped in "
+        "the SSD's order at --step, as the runner does. Outputs and parameters are named "
+        "<component>.<variable>; the parameters' start values are the package's bindings.",
+    )
+    container_p.add_argument("target", help="scenario name (see `tecs-cosim list`) or path of an .ssp file")
+    container_p.add_argument("--dest", type=Path, default=DEFAULT_DIST, help="output folder (default: dist)")
+    container_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    container_p.add_argument("--step", type=float, default=0.02, help="the container's step [s] (default 0.02)")
+    container_p.set_defaults(func=build_container)
 
     env_p = commands.add_parser(
         "host-env",

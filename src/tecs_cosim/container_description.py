@@ -18,14 +18,14 @@ only, never the model description, so none of this changes what the FMU computes
 - The DefaultExperiment's stopTime is the package's; the description names the package.
 - Not changed, because nothing in the model description can: the container instantiates its inner
   FMUs with the `loggingOn` its host gave it, and a pythonfmu FMU instantiated with `loggingOn`
-  false drops every message, so that the refused step of an inner FMU (fmi2Discard) reaches the
-  host as the container's fmi2Error ("Container cannot Do Step") without the inner FMU's reason.
-  A host that instantiates the container with `loggingOn` true and then calls
-  `fmi2SetDebugLogging(false)` gets the inner FMUs' warnings and refusals (the container passes on
-  every message that is not fmi2OK) without the container's per-call debug lines
-  (`container_log.py`; `fmpy simulate --debug-logging` shows both). The toolbox's runtime also
-  logs `[ERROR] Solver configure....` at every instantiation, from the constructor of its
-  Model-Exchange solver, which it builds whether or not an inner FMU is a Model-Exchange one.
+  false drops every message. A host that instantiates the container with `loggingOn` false (as
+  `fmpy simulate` does without `--debug-logging`) sees an inner FMU's refused step (fmi2Discard) as
+  the container's fmi2Error, "Container cannot Do Step", without the inner FMU's reason; with
+  `loggingOn` true (`tecs-cosim fly-trim`'s `single_fmu.simulate`, `fmpy simulate --debug-logging`)
+  the reason comes first, e.g. "[DISCARD] aircraft.fmu: t = 56.76 s: step refused, ...". The
+  toolbox's runtime also logs "[ERROR] Solver configure...." at every instantiation, from the
+  constructor of its Model-Exchange solver, which it builds whether or not an inner FMU is a
+  Model-Exchange one: a message no host can avoid with this runtime.
 """
 
 from __future__ import annotations
