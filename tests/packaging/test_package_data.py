@@ -59,5 +59,6 @@ def test_python_build_fmus_py_is_tecs_cosim_build(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     expected = {f"{s.model}.fmu" for s in SOURCES} | {f"{name}.ssp" for name in SCENARIOS}
+    expected |= {f"{name.replace('-', '_')}.fmu" for name in SCENARIOS}  # the closed loops as one FMU
     assert {p.name for p in tmp_path.iterdir()} == expected
     assert {Path(line.removeprefix("built ")).name for line in done.stdout.splitlines()} == expected

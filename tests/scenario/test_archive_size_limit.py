@@ -10,6 +10,7 @@ from test_bad_files import PLANT, SCENARIO, assert_refused, cli_run
 
 from tecs_cosim.archive import MAX_UNPACKED_BYTES
 from tecs_cosim.runner import RunError, Runner
+from tecs_cosim.scenarios import SCENARIOS
 
 BOMB = "resources/zeros.bin"
 CHUNK = 1 << 24  # [bytes]
@@ -69,7 +70,10 @@ def test_an_fmu_that_unpacks_to_more_than_the_bound_is_refused_before_its_extrac
 
 
 def test_the_bound_leaves_room_for_our_fmus_and_packages(fmu_dir):
-    # measured: 0.7-0.9 MB per FMU, 0.77 MB per package; the bound is over 1000 times that
+    # measured: 0.7-0.9 MB per FMU, 0.77 MB per package; the bound is over 1000 times that. The
+    # closed-loop FMUs (three FMUs unpacked and the container's runtime: 2.9-3.2 MB) over 300 times.
+    closed_loops = {f"{name.replace('-', '_')}.fmu" for name in SCENARIOS}
     for path in [*fmu_dir.glob("*.fmu"), *fmu_dir.glob("*.ssp")]:
         with zipfile.ZipFile(path) as z:
-            assert sum(i.file_size for i in z.infolist()) < MAX_UNPACKED_BYTES / 1000, path.name
+            room = 300 if path.name in closed_loops else 1000
+            assert sum(i.file_size for i in z.infolist()) < MAX_UNPACKED_BYTES / room, path.name
