@@ -11,8 +11,11 @@ whose CSV is incomplete); `ecos-parallel`: the same with Ecos stepping the FMUs 
 `--models` alone, once freeing the instance (fmi2Terminate, fmi2FreeInstance) and once leaving it
 to the process exit; `c-master`: the C master of `c_host/fmi2_cosim.c` on each package, from
 three threads of which one exits after every step while the others go on calling; `libcosim`:
-libcosimpy on each package (`libcosim_run.py`, three worker threads asked for). Not a timed test:
-a measurement to quote.
+libcosimpy on each package (`libcosim_run.py`, three worker threads asked for); `fmpy`: the
+`fmpy simulate` command (a Python host) on each FMU of `--models` alone, at --output-interval 0.02.
+`--models` takes the closed-loop FMUs of `tecs-cosim build` too (their file stem is their model
+identifier), e.g. `--hosts c,fmpy --models airspeed_step,altitude_step,max_climb,resilience`. Not
+a timed test: a measurement to quote.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from tecs_cosim.host_env import ecos_command, native_host_environment
 from tecs_cosim.native_plan import write_plan
 from tecs_cosim.scenarios import SCENARIOS
 
-HOSTS = ("ecos", "ecos-parallel", "c", "c-master", "libcosim")
+HOSTS = ("ecos", "ecos-parallel", "c", "c-master", "libcosim", "fmpy")
 
 
 def main() -> None:
@@ -59,6 +62,8 @@ def main() -> None:
             c_master(args, folder, environment)
         if "libcosim" in args.hosts:
             libcosim(args, folder, environment)
+        if "fmpy" in args.hosts:
+            fmpy_command(args)
 
 
 def ecos(args, folder: Path, environment: dict, parallel: bool) -> None:
@@ -147,6 +152,34 @@ def libcosim(args, folder: Path, environment: dict) -> None:
             )
             codes[done.returncode] += 1
         print(f"{'libcosim':<13} {name:<16} {args.runs} runs: exit codes {dict(codes)}")
+
+
+def fmpy_command(args) -> None:
+    """`fmpy simulate` in a fresh Python process per run: a Python host needs no host-env."""
+    for model in args.models.split(","):
+        fmu = (args.dist / f"{model}.fmu").resolve()
+        codes = collections.Counter()
+        for _ in range(args.runs):
+            with tempfile.TemporaryDirectory() as out:
+                done = subprocess.run(
+                    [
+                        sys.executable,
+                        "-m",
+                        "fmpy",
+                        "simulate",
+                        str(fmu),
+                        "--stop-time",
+                        str(args.stop_time),
+                        "--output-interval",
+                        "0.02",
+                        "--output-file",
+                        str(Path(out) / "result.csv"),
+                    ],
+                    capture_output=True,
+                    timeout=300,
+                )
+            codes[done.returncode] += 1
+        print(f"{'fmpy':<13} {model:<16} {args.runs} runs: exit codes {dict(codes)}")
 
 
 def c_host(args, folder: Path, environment: dict) -> None:
