@@ -23,10 +23,12 @@ dependency of the project because `tecs-cosim build` builds the scenarios' conta
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import re
 import shutil
 import tempfile
+import uuid
 import zipfile
 from pathlib import Path
 
@@ -42,6 +44,14 @@ def container_name(package: Path) -> str:
     file name, e.g. `airspeed-step.ssp` -> `airspeed_step`."""
     name = re.sub(r"\W", "_", Path(package).stem)
     return name if re.match(r"[A-Za-z_]", name) else f"_{name}"
+
+
+def container_guid(package: Path, step: float) -> str:
+    """The container's GUID, from the package's bytes and the step [s]: the same package built
+    with the same step gives the same GUID (the toolbox draws a new one at every build; its runtime
+    only stores it)."""
+    digest = hashlib.sha256(Path(package).read_bytes()).hexdigest()
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"tecs-cosim:container:{digest}:{step!r}")) + "}"
 
 
 def start_text(value) -> str:
@@ -109,7 +119,7 @@ def build_container(package: Path, dest: Path, step: float = STEP) -> Path:
             container.add_start_value(f"{component}.fmu", name, start_text(value))
         built = work / f"{identifier}.fmu"
         container.make_fmu(built.name, step, sequential=True)
-        rewrite(built, checked, descriptions)
+        rewrite(built, checked, descriptions, container_guid(checked.path, step))
         target = dest / built.name
         shutil.copyfile(built, target)
     return target

@@ -15,7 +15,9 @@ only, never the model description, so none of this changes what the FMU computes
   `dependencies=""` (the container has no inputs; its parameters act only at initialization), and
   those whose inner output is not `initial="exact"` in `<InitialUnknowns>` (FMI 2.0's rule), without
   dependencies (the inner FMUs' initial dependencies are not carried through the connections).
-- The DefaultExperiment's stopTime is the package's; the description names the package.
+- The DefaultExperiment's stopTime is the package's; the description names the package; the GUID
+  is derived from the package (`container_build.container_guid`) instead of drawn anew at every
+  build, and the author is the project instead of the login name of whoever built it.
 - Not changed, because nothing in the model description can: the container instantiates its inner
   FMUs with the `loggingOn` its host gave it, and a pythonfmu FMU instantiated with `loggingOn`
   false drops every message. A host that instantiates the container with `loggingOn` false (as
@@ -61,7 +63,7 @@ def _inner_units(descriptions: dict) -> dict[str, ET.Element]:
     return units
 
 
-def rewrite(fmu: Path, package: Package, descriptions: dict) -> None:
+def rewrite(fmu: Path, package: Package, descriptions: dict, guid: str) -> None:
     """Rewrite the modelDescription.xml of the container `fmu` built from `package`.
 
     Parameters
@@ -72,11 +74,15 @@ def rewrite(fmu: Path, package: Package, descriptions: dict) -> None:
         The package it was built from.
     descriptions : dict
         component -> the inner FMU's model description (fmpy's `read_model_description`).
+    guid : str
+        The GUID to write.
     """
     with zipfile.ZipFile(fmu) as z:
         entries = {info.filename: z.read(info.filename) for info in z.infolist()}
     root = ET.fromstring(entries["modelDescription.xml"])
     root.set("description", f"The closed loop of {package.path.name} as one FMU: {', '.join(package.order)}")
+    root.set("guid", guid)
+    root.set("author", "tecs-cosim")
     inner = {
         (component, v.name): v for component, description in descriptions.items() for v in description.modelVariables
     }

@@ -155,6 +155,9 @@ def test_the_command_builds_a_scenarios_container_and_refuses_a_bad_target(fmu_d
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == f"built {tmp_path / 'max_climb.fmu'}"
     assert validate_fmu(str(tmp_path / "max_climb.fmu")) == []
+    # the same package and step give the same GUID
+    guid = read_model_description(str(tmp_path / "max_climb.fmu")).guid
+    assert guid == read_model_description(str(_container(fmu_dir, "max-climb"))).guid
     missing = subprocess.run(
         ["tecs-cosim", "build-container", str(tmp_path / "none.ssp"), "--dest", str(tmp_path)],
         capture_output=True,
