@@ -621,8 +621,8 @@ def build_parser() -> argparse.ArgumentParser:
         "build",
         help="build the FMUs, one SSP package and one closed-loop FMU per scenario",
         description="Build Aircraft3DoF.fmu, TecsController.fmu, SetpointSchedule.fmu, JSBSimAircraft.fmu, "
-        "<scenario>.ssp and its closed loop as one FMU, <scenario with _ for ->.fmu (build-container), for every "
-        "scenario from the installed package's FMU sources (what python build_fmus.py does).",
+        "<scenario>.ssp and its closed loop as one FMU (build-container: <scenario>.fmu, with - written _) for "
+        "every scenario from the installed package's FMU sources (what python build_fmus.py does).",
     )
     build_p.add_argument("--dest", type=Path, default=DEFAULT_DIST, help="output folder (default: dist)")
     build_p.set_defaults(func=build)
