@@ -305,10 +305,11 @@ def test_zeros_before_engagement_are_reported_and_held():
     autopilot = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits(), hold=(0.01, 0.3))
     zeros = measurement(dict.fromkeys(Measurement._fields, 0.0))
     commands = autopilot.update(DT, Setpoint(H0, V0), zeros)
-    assert commands.holding and (commands.elevator, commands.throttle) == (0.01, 0.3)
-    assert set(fault_names(commands.sensor_fault)) == {"true_airspeed", "mach", "mass", "max_thrust"}
-    commands = autopilot.update(DT, Setpoint(H0, V0), measurement(Aircraft().outputs()))
-    assert not commands.holding and commands.sensor_fault == 0
+    diagnostics = autopilot.diagnostics
+    assert diagnostics.holding and (commands.elevator, commands.throttle) == (0.01, 0.3)
+    assert set(fault_names(diagnostics.sensor_fault)) == {"true_airspeed", "mach", "mass", "max_thrust"}
+    autopilot.update(DT, Setpoint(H0, V0), measurement(Aircraft().outputs()))
+    assert not autopilot.diagnostics.holding and autopilot.diagnostics.sensor_fault == 0
 
 
 def _faulted_flight():
@@ -320,8 +321,9 @@ def _faulted_flight():
     )
 
 
-def test_the_fast_path_is_the_general_path(monkeypatch):
-    """The monitor's fast path (quiet steps) does exactly what its general path does."""
+def test_the_pre_check_changes_nothing(monkeypatch):
+    """The monitor's pre-check (it spares a step whose samples are all valid the reasons of bad
+    samples) changes nothing: the flight with it and without it are the same, bit for bit."""
     fast = _faulted_flight()
     monkeypatch.setattr(SensorMonitor, "fast", False)
     general = _faulted_flight()
@@ -340,10 +342,10 @@ def test_state_saved_during_a_fault_continues_identically():
         for i in range(first, first + steps):
             c = autopilot.update(DT, climb(i * DT), corrupt(i * DT, measurement(aircraft.outputs())))
             aircraft.step(DT, c.elevator, c.throttle)
-        return c
+        return c, autopilot.diagnostics
 
     run(0, 500)  # 10 s: inside the fault
-    assert autopilot.last.sensor_fault
+    assert autopilot.diagnostics.sensor_fault
     saved = json.loads(json.dumps(autopilot.get_state()))  # as the FMU serializes it
     saved_aircraft = aircraft.get_state()
     first = run(500, 500)
