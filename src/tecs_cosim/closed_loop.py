@@ -18,7 +18,9 @@ from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoin
 
 from .package_data import fmu_sources
 
-SCHEDULE_PATH = fmu_sources() / "tecs_controller" / "gains" / "schedule.json"  # the one the FMU bundles
+PROFILE_PATH = (
+    fmu_sources() / "tecs_controller" / "profiles" / "citation2.json"
+)  # the Citation's, which the FMU bundles
 _MEASURED = Measurement._fields
 
 
@@ -49,7 +51,7 @@ def fly(
 ) -> Trace:
     """Fly `aircraft` under the autopilot for `duration` [s] following `setpoints(t)`; `corrupt`
     changes what the autopilot measures."""
-    autopilot = Autopilot(schedule or GainSchedule.load(SCHEDULE_PATH), gains or TecsGains(), limits or Limits())
+    autopilot = Autopilot(schedule or GainSchedule.load(PROFILE_PATH), gains or TecsGains(), limits or Limits())
     n = int(round(duration / dt))
     plant_rows, ap_rows, sp_rows = [], [], []
     for i in range(n + 1):

@@ -145,6 +145,15 @@ def _data_parameter(field: str, unit: str, description: str, valid: tuple[float,
 _PLANT_ALTITUDE = (0.0, CITATION_II.max_altitude)
 _PLANT_AIRSPEED = (CITATION_II.min_airspeed, CITATION_II.max_mach * density_and_sound_speed(0.0)[1])
 _PLANT_MASS = (CITATION_II.basic_empty_mass / DATA_SPREAD, CITATION_II.max_takeoff_mass * DATA_SPREAD)
+# Both plants trim themselves at initialization onto this flight path angle.
+_INITIAL_FLIGHT_PATH_ANGLE = Variable(
+    "initial_flight_path_angle",
+    "parameter",
+    "rad",
+    "Flight path angle of the trimmed start",
+    start=0.0,
+    valid=HALF_TURN,
+)
 _THRUST_LINE_ANGLE = (-math.pi / 4.0, math.pi / 4.0)  # [rad] beyond 45 deg the thrust mostly lifts
 
 
@@ -186,14 +195,7 @@ _AIRCRAFT3DOF_PARAMETERS: tuple[Variable, ...] = (
         valid=_PLANT_AIRSPEED,
     ),
     Variable("initial_mass", "parameter", "kg", "Gross mass at the start", start=DEFAULT_MASS, valid=_PLANT_MASS),
-    Variable(
-        "initial_flight_path_angle",
-        "parameter",
-        "rad",
-        "Flight path angle of the trimmed start",
-        start=0.0,
-        valid=HALF_TURN,
-    ),
+    _INITIAL_FLIGHT_PATH_ANGLE,
     Variable("fuel_burn", "parameter", "", "Engines consume fuel: mass and Iyy vary", type="Boolean", start=False),
     Variable(
         "engines_operating",
@@ -313,14 +315,7 @@ _JSBSIM_PARAMETERS: tuple[Variable, ...] = (
         start=JSBSIM_DEFAULT_MASS,
         valid=_JSBSIM_MASS,
     ),
-    Variable(
-        "initial_flight_path_angle",
-        "parameter",
-        "rad",
-        "Flight path angle of the trimmed start",
-        start=0.0,
-        valid=HALF_TURN,
-    ),
+    _INITIAL_FLIGHT_PATH_ANGLE,
     Variable("fuel_burn", "parameter", "", "Engines drain the tanks: the mass varies", type="Boolean", start=False),
 )
 
@@ -394,7 +389,8 @@ _CONTROLLER_KNOWNS: tuple[Variable, ...] = (
     _gain("k_h", "1/s", "Altitude error to vertical speed command", _POSITIVE_GAIN),
     _gain("k_v", "1/s", "Airspeed error to acceleration command", _POSITIVE_GAIN),
     _gain("k_ecp", "1", "Share K_ECP of the available energy rate the path may take at full thrust", (0.0, 1.0)),
-    _limit("min_altitude", "m", "Floor of the altitude setpoint", ALTITUDE_RANGE),
+    _limit("min_altitude", "m", "Floor of the altitude setpoint, protected", ALTITUDE_RANGE),
+    _limit("floor_band", "m", "Height above min_altitude where the altitude protection may engage", (0.0, 10000.0)),
     _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command", (0.0, HALF_TURN[1])),
     _limit("max_acceleration", "m/s2", "Limit of the acceleration command", (0.0, 20.0)),
     _limit("min_pitch", "rad", "Lower limit of the pitch command", HALF_TURN),
@@ -459,7 +455,9 @@ TECS_CONTROLLER: tuple[Variable, ...] = (
     _command("airspeed_command", "m/s", "Airspeed command after envelope protection"),
     _command("energy_rate_error", "1", "Specific energy rate error E_dot - E_dot_c"),
     _command("distribution_rate_error", "1", "Energy distribution rate error L_dot - L_dot_c"),
-    _command("control_priority", "", "Control priority: 0 normal, 1 SoECP, 2 PoECP", type="Integer"),
+    _command(
+        "control_priority", "", "Control priority: 0 normal, 1 SoECP, 2 PoECP, 3 altitude protection", type="Integer"
+    ),
     _command("thrust_limited", "", "The thrust integrator is at full thrust or idle", type="Boolean"),
     _command(
         "holding",
@@ -548,6 +546,22 @@ SETPOINT_SCHEDULE: tuple[Variable, ...] = (
         feedthrough=(),  # the climb speed is looked up in a step
     ),
 )
+
+# The plant contract: what any plant FMU must offer to be designed for (`tecs-cosim design-gains
+# --plant`) and flown by the autopilot, with the units of Aircraft3DoF's variables of these names
+# (the plant README says what else it asks: trimming at initialization, outputs valid then).
+PLANT_CONTRACT: dict[str, tuple[str, ...]] = {
+    "input": ("elevator_command", "throttle_command"),
+    "parameter": ("initial_altitude", "initial_airspeed", "initial_mass"),
+    "output": (*Measurement._fields, "angle_of_attack"),  # what the autopilot measures; alpha for the design
+}
+
+
+def plant_contract_units(causality: str) -> dict[str, str]:
+    """The plant contract's variables of one causality, name -> unit."""
+    units = {v.name: v.unit for v in AIRCRAFT3DOF if v.causality == causality}
+    return {name: units[name] for name in PLANT_CONTRACT[causality]}
+
 
 FMUS: dict[str, tuple[Variable, ...]] = {
     "Aircraft3DoF": AIRCRAFT3DOF,

@@ -26,7 +26,7 @@ from .fmu_instance import FmuInstance, is_warning
 from .package import Package
 from .results import Result
 
-__all__ = ["BadOverride", "NotTrimmed", "Result", "RunError", "Runner"]
+__all__ = ["BadOverride", "Instances", "NotTrimmed", "Result", "RunError", "Runner"]
 
 
 def _wire(ordered: list[FmuInstance], connections: list) -> tuple[np.ndarray, list[str]]:
@@ -129,6 +129,71 @@ def _step(ordered, latest, names, stop_time, step, progress, record) -> Result:
     return Result(["time", *names], rows[: done + 1], not error, error, log, stopped_by)
 
 
+class Instances:
+    """A package's FMUs extracted and instantiated once, for many runs in one process.
+
+    `Runner.run` makes one for its run and closes it after: what `tecs-cosim run` does. Kept across
+    runs (`Runner.run(..., instances=...)`), the package is extracted once. After a run that
+    completed, each FMU is terminated, and reset at the next run (fmi2Reset: pythonfmu makes a new
+    object of the FMU's Python class, with its start values) instead of freed and instantiated
+    again. After a run that did not complete (an FMU error, a refused initialization, an
+    interruption) the FMUs are freed, and the next run instantiates them anew from the extracted
+    files. `close` frees them and deletes the files.
+
+    Parameters
+    ----------
+    runner : Runner
+        A runner of the package: its checks and components (its overrides do not matter).
+    """
+
+    def __init__(self, runner: Runner):
+        self.ssp = runner.ssp
+        self._elements = [(name, runner.package.sources[name]) for name in runner.package.order]
+        self.root = Path(tempfile.mkdtemp(prefix="tecs_ssp_"))
+        self._extracted = False
+        self._folders: set[Path] = set()  # the FMUs' folders, extracted by an instance made before
+        self._instances: dict[str, FmuInstance] = {}
+
+    def open(self) -> dict[str, FmuInstance]:
+        """The FMU instances, ready for fmi2SetupExperiment: reset if kept, otherwise instantiated."""
+        if not self._extracted:
+            try:
+                extract(self.ssp, self.root / "ssp", str(self.ssp))
+            except UnsafeArchive as error:
+                raise RunError(str(error)) from error
+            except (zipfile.BadZipFile, OSError) as error:
+                raise RunError(f"{self.ssp}: cannot extract the archive ({error})") from error
+            self._extracted = True
+        if self._instances:
+            try:
+                for instance in self._instances.values():
+                    instance.reset()
+                return self._instances
+            except FMICallException:
+                self.release(keep=False)
+        for index, (name, entry) in enumerate(self._elements):
+            folder = self.root / f"fmu{index}"  # not the component's name: that is the SSD's text
+            label = f"component {name}: {entry}"
+            self._instances[name] = FmuInstance(name, self.root / "ssp" / entry, label, folder, folder in self._folders)
+            self._folders.add(folder)
+        return self._instances
+
+    def release(self, keep: bool) -> None:
+        """End a run: terminate each FMU, and free it unless `keep`."""
+        for instance in self._instances.values():
+            if keep:
+                instance.terminate()
+            else:
+                instance.free()
+        if not keep:
+            self._instances = {}
+
+    def close(self) -> None:
+        """Free the FMUs and delete the extracted files."""
+        self.release(keep=False)
+        shutil.rmtree(self.root, ignore_errors=True)
+
+
 class Runner:
     """Load an SSP package, check it, and co-simulate it.
 
@@ -154,24 +219,29 @@ class Runner:
         step: float = 0.02,
         progress: Callable[[int, int], None] | None = None,
         record: Callable | None = None,
+        instances: Instances | None = None,
     ) -> Result:
         """Co-simulate from 0 to `stop_time` [s] with a fixed communication step `step` [s].
 
         `progress(done, total)` is called after each step; `record(names)`, if given, is called
         once the columns are known and returns an object whose `update(rows)` is called after each
         step and `close(rows)` at the end with every good row so far (`results.CsvStream`).
+        `instances`: the package's FMUs kept from earlier runs in this process (an `Instances` of
+        this package), to reuse; by default they are made for this run and closed after it.
         Raises RunError if the run cannot start; a run stopped by an FMU error or a
         KeyboardInterrupt returns the steps simulated so far, marked incomplete."""
         if not (math.isfinite(step) and step > 0.0):
             raise RunError(f"communication step {step} s: it must be finite and positive")
         if not (math.isfinite(stop_time) and stop_time > 0.0):
             raise RunError(f"stop time {stop_time} s: it must be finite and positive")
-        unzip_root = Path(tempfile.mkdtemp(prefix="tecs_ssp_"))
-        instances: dict[str, FmuInstance] = {}
+        if instances is not None and instances.ssp != self.ssp:
+            raise ValueError(f"the instances are of {instances.ssp}, not of {self.ssp}")
+        fmus = instances if instances is not None else Instances(self)
+        completed = False
         try:
-            self._load(unzip_root, instances)
-            values, warnings = self.package.check({name: c.variables for name, c in instances.items()})
-            ordered = [instances[name] for name in self.package.order]
+            loaded = fmus.open()
+            values, warnings = self.package.check({name: c.variables for name, c in loaded.items()})
+            ordered = [loaded[name] for name in self.package.order]
             latest, names = _wire(ordered, self.package.connections)
             try:
                 _initialize(ordered, values, stop_time)
@@ -180,21 +250,10 @@ class Runner:
                 raise RunError(f"initialization failed: {error}" + "".join(f"\n{m}" for m in messages[-5:])) from error
             result = _step(ordered, latest, names, stop_time, step, progress, record)
             result.warnings = warnings
+            completed = result.complete
             return result
         finally:
-            for instance in instances.values():
-                instance.free()
-            shutil.rmtree(unzip_root, ignore_errors=True)
-
-    def _load(self, unzip_root: Path, instances: dict[str, FmuInstance]) -> None:
-        """Extract the package and load its FMUs into `instances`, in the SSD's order."""
-        try:
-            extract(self.ssp, unzip_root / "ssp", str(self.ssp))
-        except UnsafeArchive as error:
-            raise RunError(str(error)) from error
-        except (zipfile.BadZipFile, OSError) as error:
-            raise RunError(f"{self.ssp}: cannot extract the archive ({error})") from error
-        for index, name in enumerate(self.package.order):
-            entry = self.package.sources[name]
-            folder = unzip_root / f"fmu{index}"  # not the component's name: that is the SSD's text
-            instances[name] = FmuInstance(name, unzip_root / "ssp" / entry, f"component {name}: {entry}", folder)
+            if instances is None:
+                fmus.close()
+            else:
+                fmus.release(keep=completed)

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from tecs_cosim.build import SOURCES
-from tecs_cosim.closed_loop import SCHEDULE_PATH
+from tecs_cosim.closed_loop import PROFILE_PATH
 from tecs_cosim.package_data import design_output, fmu_sources, source_checkout
 from tecs_cosim.scenarios import SCENARIOS
 
@@ -46,7 +46,7 @@ def test_importing_every_module_reads_no_data_and_makes_no_scenario():
 def test_the_editable_install_the_tests_run_on_finds_its_checkout():
     assert source_checkout() == ROOT
     assert fmu_sources() == ROOT / "fmus"
-    assert SCHEDULE_PATH == ROOT / "fmus" / "tecs_controller" / "gains" / "schedule.json"
+    assert PROFILE_PATH == ROOT / "fmus" / "tecs_controller" / "profiles" / "citation2.json"
     assert design_output("ssp") == ROOT / "ssp"
 
 

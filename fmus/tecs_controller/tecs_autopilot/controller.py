@@ -24,7 +24,7 @@ import math
 
 from .inner_loops import PitchLoop, ThrottleLoop
 from .monitor import SensorMonitor
-from .priority import pitch_channel_signals, select_mode
+from .priority import floor_protection, pitch_channel_signals, protected_path, select_mode
 from .schedule import GainSchedule
 from .signals import FAULT_BIT, G0, NORMAL, Commands, Limits, Measurement, SensorLimits, Setpoint, TecsGains
 from .tecs_core import EnergyChannel, clamp, outer_loop
@@ -51,6 +51,9 @@ class Autopilot:
         Elevator [rad] and throttle [1] commands held before the first valid measurement.
     sensor_limits : SensorLimits
         Bounds of the sensor fault detection.
+    physical_ranges : dict, optional
+        Physical range (low, high) of each measured signal, SI (default `signals.PHYSICAL_RANGES`;
+        an aircraft profile's, `AircraftProfile.physical_ranges`).
     """
 
     def __init__(
@@ -60,9 +63,10 @@ class Autopilot:
         limits: Limits,
         hold: tuple = (0.0, 0.0),
         sensor_limits: SensorLimits | None = None,
+        physical_ranges: dict | None = None,
     ):
         self.schedule, self.gains, self.limits = schedule, gains, limits
-        self.monitor = SensorMonitor(sensor_limits or SensorLimits())
+        self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
         self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
         self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates
         self.spacing = None  # time from the previous measurement to the next one [s]; None: same instant
@@ -72,6 +76,7 @@ class Autopilot:
         self.pitch_loop = PitchLoop()
         self.engaged = False
         self.mode = NORMAL
+        self.protect_floor = False  # the altitude protection is engaged (priority.py)
         self.pitch_base = 0.0  # pitch angle at engagement [rad]
         self.last: Commands = Commands(hold[0], hold[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NORMAL, False, True, 0)
 
@@ -85,8 +90,8 @@ class Autopilot:
     def engage(self, m: Measurement) -> bool:
         """Engage on a measurement without stepping (at initialization): the commands become the
         measured elevator and throttle. False if the measurement is not valid."""
-        if m.problem():
-            self.last = self.last._replace(sensor_fault=SensorMonitor.invalid(m))
+        if m.problem(self.monitor.ranges):
+            self.last = self.last._replace(sensor_fault=self.monitor.invalid(m))
             return False
         self._engage(m)
         self.spacing = None  # the first step's measurement is taken at this same instant
@@ -112,6 +117,7 @@ class Autopilot:
         self.throttle_loop.engage(m.throttle)
         self.pitch_loop.engage(m.elevator)
         self.mode = NORMAL
+        self.protect_floor = False
         self.engaged = True
         self.held = [False, False, False]
         self.sources = 0
@@ -130,11 +136,11 @@ class Autopilot:
             if not math.isfinite(value):
                 raise ValueError(f"{name} = {value} is not finite")
         if not self.engaged:
-            if m.problem():
-                self.last = self.last._replace(holding=True, sensor_fault=SensorMonitor.invalid(m))
+            if m.problem(self.monitor.ranges):
+                self.last = self.last._replace(holding=True, sensor_fault=self.monitor.invalid(m))
                 return self.last
             self._engage(m)
-        elif self.spacing is None and not m.problem():
+        elif self.spacing is None and not m.problem(self.monitor.ranges):
             self.monitor.start(m)  # taken at the engagement's instant: the reference again
         else:
             self.monitor.update(self.spacing or dt, m)
@@ -157,7 +163,15 @@ class Autopilot:
             v_c = clamp(setpoint.airspeed, v_min, v_max)
             h_c = max(setpoint.altitude, lim.min_altitude)
             gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
-            gamma_floor = -math.inf if m.true_airspeed < v_min else min(gamma_c, 0.0)
+            self.protect_floor = floor_protection(
+                self.protect_floor, m.altitude, lim.min_altitude, lim.floor_band, gamma, gamma_c
+            )
+            if self.protect_floor:
+                speed = max(v_c, m.true_airspeed)
+                gamma_c = protected_path(gamma_c, h_c, m.altitude, speed, lim.max_flight_path_angle)
+            # the path speed priority may give away: below V_min all of it, except near the ground
+            lifted = m.true_airspeed < v_min and not self.protect_floor
+            gamma_floor = -math.inf if lifted else min(gamma_c, 0.0)
             if held[0]:  # resume bumpless: the core's outputs continue from the held T_c and theta_c
                 self.thrust_channel.engage(last.thrust / weight, accel + gamma, k.k_tp, keep_flags=True)
                 _, feedback = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
@@ -174,6 +188,7 @@ class Autopilot:
                 k.k_ecp,
                 m.true_airspeed < v_min,
                 m.true_airspeed > v_max,
+                self.protect_floor,
             )
             if mode != self.mode:
                 _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
@@ -254,6 +269,7 @@ class Autopilot:
         return {
             "engaged": self.engaged,
             "mode": self.mode,
+            "protect_floor": self.protect_floor,
             "pitch_base": self.pitch_base,
             "thrust_channel": self.thrust_channel.state(),
             "pitch_channel": self.pitch_channel.state(),
@@ -268,6 +284,7 @@ class Autopilot:
 
     def set_state(self, s: dict) -> None:
         self.engaged, self.mode, self.pitch_base = s["engaged"], s["mode"], s["pitch_base"]
+        self.protect_floor = s["protect_floor"]
         self.thrust_channel.restore(s["thrust_channel"])
         self.pitch_channel.restore(s["pitch_channel"])
         self.throttle_loop.integral = s["throttle_integral"]

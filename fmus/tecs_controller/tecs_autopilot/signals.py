@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 G0 = 9.80665  # standard gravity [m/s2]
 
-NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR = 0, 1, 2  # control priority modes
+NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR, ALTITUDE_PROTECTION = 0, 1, 2, 3  # control priority modes
 
 
 class Setpoint(NamedTuple):
@@ -36,18 +36,20 @@ class Measurement(NamedTuple):
     elevator: float  # elevator position [rad]
     throttle: float  # engine power setting [1]
 
-    def problem(self) -> str:
+    def problem(self, ranges: dict | None = None) -> str:
         """Why this measurement cannot be flown on ("" if it can): a signal not finite or outside
-        its physical range (the autopilot's engagement needs every signal)."""
+        its physical range (the autopilot's engagement needs every signal). `ranges`: the
+        physical ranges of the airframe (default `PHYSICAL_RANGES`)."""
         for name, value in zip(self._fields, self):
-            reason = range_problem(name, value)
+            reason = range_problem(name, value, ranges)
             if reason:
                 return f"{name} = {value} {reason}"
         return ""
 
 
 # What no sensor of a flying Citation can read (a wider range than the aircraft's envelope; SI).
-# A value outside is a fault of that signal. The true airspeed's 10 m/s, mach > 0, mass > 0 and
+# A value outside is a fault of that signal. An aircraft profile may replace any of them (mass and
+# thrust are the airframe's; the Citation's profile states these). The true airspeed's 10 m/s, mach > 0, mass > 0 and
 # max_thrust > 0 also tell fmpy's zeros before the first step from a measurement.
 PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
     "altitude": (-1000.0, 25000.0),  # [m]: below the Dead Sea shore, above any business jet's ceiling
@@ -65,11 +67,12 @@ PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
 }
 
 
-def range_problem(name: str, value: float) -> str:
-    """The empty string if the value can be a reading of the signal, else why not."""
+def range_problem(name: str, value: float, ranges: dict | None = None) -> str:
+    """The empty string if the value can be a reading of the signal, else why not (`ranges`:
+    name -> (low, high), default `PHYSICAL_RANGES`)."""
     if not math.isfinite(value):
         return "is not finite"
-    low, high = PHYSICAL_RANGES[name]
+    low, high = (ranges or PHYSICAL_RANGES)[name]
     if not low <= value <= high:
         return f"is outside its physical range [{low:.4g}, {high:.4g}]"
     return ""
@@ -103,7 +106,8 @@ class TecsGains:
 class Limits:
     """What the commands are limited to."""
 
-    min_altitude: float = 30.0  # floor of the altitude setpoint [m]
+    min_altitude: float = 30.0  # floor of the altitude setpoint, protected (priority.py) [m]
+    floor_band: float = 50.0  # height above min_altitude where the path wins once it is given away [m]
     max_flight_path_angle: float = 0.15  # |gamma_c| [rad]
     max_acceleration: float = 1.0  # |dV/dt command| [m/s2]
     min_pitch: float = math.radians(-15.0)  # pitch command [rad]
@@ -172,7 +176,7 @@ class Commands(NamedTuple):
     airspeed: float  # airspeed command after envelope protection [m/s]
     energy_rate_error: float  # E_dot - E_dot_c [1]
     distribution_rate_error: float  # L_dot - L_dot_c [1]
-    priority: int  # NORMAL, SPEED_ON_ELEVATOR or PATH_ON_ELEVATOR
+    priority: int  # NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR or ALTITUDE_PROTECTION
     thrust_limited: bool  # the thrust integrator is at its upper or lower clamp
     holding: bool  # the TECS core is held (no valid measurement yet, or a sensor fault it needs)
     sensor_fault: int  # bitmask of the faulted measured signals (FAULT_BIT)
