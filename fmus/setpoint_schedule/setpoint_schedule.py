@@ -2,7 +2,8 @@
 setpoint_program, the FMI plumbing and the variables in the generated `setpoint_schedule_interface`.
 
 Outputs: the altitude and airspeed setpoints at the end of each step. In climb mode the airspeed
-setpoint is the best-rate-of-climb speed at the measured altitude and mass.
+setpoint is the minimum-time-to-climb speed at the measured altitude and mass towards the altitude
+setpoint (setpoint_program.climb).
 """
 
 from pathlib import Path
@@ -14,10 +15,10 @@ SEGMENTS = sum(1 for v in VARIABLES if v["name"].startswith("altitude_time_"))
 
 
 class SetpointSchedule(InterfaceSlave):
-    """Altitude and airspeed setpoint programs with a best-rate-of-climb mode."""
+    """Altitude and airspeed setpoint programs with a minimum-time-to-climb mode."""
 
     author = "TECS co-simulation project"
-    description = "Altitude and airspeed setpoints: timed steps and ramps, or best-rate-of-climb speed"
+    description = "Altitude and airspeed setpoints: timed steps and ramps, or minimum-time-to-climb speed"
     version = "0.1.0"
     license = "MIT"
     variables = VARIABLES
@@ -40,11 +41,12 @@ class SetpointSchedule(InterfaceSlave):
 
     def _publish(self) -> None:
         p = self.values
+        altitude = self.programs["altitude"].value(self.time)
         if p["climb_mode"]:
-            airspeed = self.climb_speeds.speed(float(p["altitude"]), float(p["mass"]))
+            airspeed = self.climb_speeds.speed(float(p["altitude"]), float(p["mass"]), altitude)
         else:
             airspeed = self.programs["airspeed"].value(self.time)
-        self.outputs = {"altitude_setpoint": self.programs["altitude"].value(self.time), "airspeed_setpoint": airspeed}
+        self.outputs = {"altitude_setpoint": altitude, "airspeed_setpoint": airspeed}
 
     def advance(self, current_time: float, step_size: float) -> list:
         self.time = current_time + step_size

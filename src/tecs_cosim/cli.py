@@ -253,7 +253,7 @@ def build_autopilot(args: argparse.Namespace) -> int:
 
 
 def design_climb(args: argparse.Namespace) -> int:
-    """Compute the best-rate-of-climb table of the SetpointSchedule's climb mode."""
+    """Compute the minimum-time-to-climb table of the SetpointSchedule's climb mode."""
     from .climb_design import design_climb_table, write_table
 
     out = _design_out(args, CLIMB_TABLE_IN_CHECKOUT)
@@ -579,8 +579,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     climb = commands.add_parser(
         "design-climb",
-        help="compute the best-rate-of-climb speed table of the SetpointSchedule FMU",
-        description="Best-rate-of-climb speed per altitude and mass from full-throttle steady-climb trims.",
+        help="compute the minimum-time-to-climb speed table of the SetpointSchedule FMU",
+        description="Minimum-time-to-climb speed per altitude and mass (energy-height method, full-throttle trims),"
+        " the minimum-drag speed where the final zoom ends, and the zoom margin.",
     )
     climb.add_argument("--out", type=Path, help=_design_out_help(CLIMB_TABLE_IN_CHECKOUT))
     climb.set_defaults(func=design_climb)

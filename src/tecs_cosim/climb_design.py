@@ -1,34 +1,177 @@
-"""Design time: the best-rate-of-climb table of the SetpointSchedule's climb mode, and the ideal
-minimum time to climb of the plant (numpy allowed; the plant's performance model does the work)."""
+"""Design time: the minimum-time-to-climb table of the SetpointSchedule's climb mode (energy-height
+method), and the ideal minimum time to climb of the plant (numpy allowed; the plant's performance
+model does the work)."""
 
 from __future__ import annotations
 
 import json
+import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from citation_plant import CITATION_II
+from citation_plant.atmosphere import G0, density_and_sound_speed
 from citation_plant.data import AircraftData
-from citation_plant.performance import best_climb
+from citation_plant.performance import best_climb, climb_rate, stall_speed
+from citation_plant.trim import TrimError, trim
+from tecs_autopilot import Limits, TecsGains
 
 from .package_data import fmu_sources
 
 CLIMB_TABLE_PATH = fmu_sources() / "setpoint_schedule" / "tables" / "best_climb.json"  # the one the FMU bundles
 CLIMB_ALTITUDES = tuple(float(h) for h in range(0, 14001, 500))  # [m]
 CLIMB_MASSES = (4500.0, 5500.0, 6713.0)  # [kg]
+AUTOPILOT_LIMITS = Limits()  # the autopilot's default speed limits
+AUTOPILOT_GAINS = TecsGains()  # the paper's gains, the autopilot's defaults
+CLIMB_TOP_DESIGN = 12000.0  # the top of the max-climb scenario, where the zoom margin is set [m]
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass(frozen=True)
+class EnergyClimbPoint:
+    """The minimum-time-to-climb point at one energy height: the speed that maximizes the specific
+    excess power along the line of constant energy, within the autopilot's speed limits."""
+
+    energy_height: float  # E = h + V^2 / (2 g) [m]
+    altitude: float  # [m]
+    mass: float  # [kg]
+    true_airspeed: float  # [m/s]
+    excess_power: float  # specific excess power at full throttle, the steady climb rate there [m/s]
+
+
+def _speed_limits(data: AircraftData, altitude: float, mass: float, limits: Limits) -> tuple[float, float]:
+    """The autopilot's speed band at an altitude and mass: stall margin x V_s to (M_MO - margin) x a [m/s]."""
+    _, sound_speed = density_and_sound_speed(altitude)
+    return (
+        limits.stall_margin * stall_speed(data, altitude, mass),
+        (limits.max_operating_mach - limits.mach_margin) * sound_speed,
+    )
+
+
+def energy_climb_point(
+    data: AircraftData, energy_height: float, mass: float, limits: Limits = AUTOPILOT_LIMITS
+) -> EnergyClimbPoint:
+    """The speed that maximizes the specific excess power P_s at an energy height (Rutowski's
+    minimum-time climb).
+
+    Parameters
+    ----------
+    data : AircraftData
+        The plant's data.
+    energy_height : float
+        E = h + V^2 / (2 g) [m].
+    mass : float
+        [kg].
+    limits : Limits
+        The autopilot's speed limits (stall margin, M_MO and its margin); the speed is kept inside
+        the band they give at the altitude it leads to.
+
+    Returns
+    -------
+    EnergyClimbPoint
+        P_s at full throttle is the plant's steady climb rate there (`performance.climb_rate`, from
+        a trim of the nonlinear model); golden-section search on the speed along the constant-E line.
+    """
+
+    def altitude(v: float) -> float:
+        return energy_height - v * v / (2.0 * G0)
+
+    def power(v: float) -> float:
+        return climb_rate(data, altitude(v), v, mass)
+
+    lo = stall_speed(data, energy_height, mass)  # the slowest flight on the line, at its top
+    hi = math.sqrt(2.0 * G0 * (energy_height + 1000.0))  # at most 1 km below sea level
+    v1, v2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    p1, p2 = power(v1), power(v2)
+    for _ in range(50):
+        if p1 < p2:
+            lo, v1, p1 = v1, v2, p2
+            v2 = lo + _GOLDEN * (hi - lo)
+            p2 = power(v2)
+        else:
+            hi, v2, p2 = v2, v1, p1
+            v1 = hi - _GOLDEN * (hi - lo)
+            p1 = power(v1)
+    v = 0.5 * (lo + hi)
+    for _ in range(20):  # inside the band at the altitude the speed leads to
+        v_min, v_max = _speed_limits(data, altitude(v), mass, limits)
+        clipped = min(max(v, v_min), v_max)
+        if abs(clipped - v) < 1e-9:
+            break
+        v = clipped
+    return EnergyClimbPoint(energy_height, altitude(v), mass, v, power(v))
+
+
+def energy_climb_at(
+    data: AircraftData, altitude: float, mass: float, limits: Limits = AUTOPILOT_LIMITS, tolerance: float = 0.01
+) -> EnergyClimbPoint:
+    """The minimum-time-to-climb point that passes through an altitude [m] at a mass [kg]: the
+    energy height whose best speed leads to that altitude (secant iteration on E, to `tolerance` m)."""
+    guess = best_climb(data, altitude, mass).true_airspeed
+    e0 = altitude + guess * guess / (2.0 * G0)
+    p0 = energy_climb_point(data, e0, mass, limits)
+    e1 = e0 + (altitude - p0.altitude)
+    for _ in range(30):
+        p1 = energy_climb_point(data, e1, mass, limits)
+        if abs(p1.altitude - altitude) < tolerance:
+            return p1
+        slope = (p1.altitude - p0.altitude) / (e1 - e0) if e1 != e0 else 1.0
+        e0, p0 = e1, p1
+        e1 = e1 + (altitude - p1.altitude) / (slope if slope > 0.1 else 1.0)
+    raise ValueError(f"no minimum-time climb point found at {altitude} m, {mass} kg")
+
+
+def minimum_drag_speed(data: AircraftData, altitude: float, mass: float, limits: Limits = AUTOPILOT_LIMITS) -> float:
+    """The speed of the least thrust in level flight [m/s] at an altitude [m] and mass [kg]: the
+    slowest speed on the front side of the drag curve (where a speed loss is corrected by the drag
+    falling), inside the autopilot's speed band. Golden-section search on the level trim's throttle
+    (a trim beyond the thrust available counts too, so that it is defined above the ceiling)."""
+
+    def throttle(v: float) -> float:
+        try:
+            return trim(data, altitude, v, mass, within_limits=False).throttle
+        except TrimError:
+            return math.inf
+
+    lo, hi = _speed_limits(data, altitude, mass, limits)
+    for _ in range(50):
+        v1, v2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+        if throttle(v1) < throttle(v2):
+            hi = v2
+        else:
+            lo = v1
+    return 0.5 * (lo + hi)
+
+
+def zoom_margin(level_speed: float, gains: TecsGains = AUTOPILOT_GAINS, limits: Limits = AUTOPILOT_LIMITS) -> float:
+    """The height [m] below the target at which a zoom must end so that the autopilot's altitude
+    capture does not slow it: where the capture's climb rate command K_h dh equals the zoom's
+    climb rate at the minimum-drag speed `level_speed` [m/s] decelerating at the autopilot's
+    acceleration limit, V a_max / g (the excess power's share left out: it only adds margin)."""
+    return level_speed * limits.max_acceleration / G0 / gains.k_h
 
 
 def design_climb_table(data: AircraftData = CITATION_II) -> dict:
-    """Best-rate-of-climb true airspeed per altitude and mass: full-throttle steady-climb trims of
-    the plant, speeds searched from 1.2 V_s to M_MO."""
-    points = [[best_climb(data, h, m) for h in CLIMB_ALTITUDES] for m in CLIMB_MASSES]
+    """Minimum-time-to-climb true airspeed per altitude and mass (the energy-height method): at each
+    energy height the speed that maximizes the specific excess power at full throttle, within the
+    autopilot's speed limits, tabulated at the altitude it leads to; and the minimum-drag speed at
+    each altitude, where the climb's final zoom ends (`setpoint_program.ClimbSpeeds`)."""
+    points = [[energy_climb_at(data, h, m) for h in CLIMB_ALTITUDES] for m in CLIMB_MASSES]
+    level = [[minimum_drag_speed(data, h, m) for h in CLIMB_ALTITUDES] for m in CLIMB_MASSES]
     return {
-        "description": "Best-rate-of-climb speed of the Citation II plant; written by tecs-cosim design-climb",
+        "description": (
+            "Minimum-time-to-climb speed of the Citation II plant (energy-height method: the speed of"
+            " the highest specific excess power at each energy height); written by tecs-cosim design-climb"
+        ),
         "altitudes": list(CLIMB_ALTITUDES),
         "masses": list(CLIMB_MASSES),
         "speeds": [[p.true_airspeed for p in row] for row in points],
-        "climb_rates": [[p.climb_rate for p in row] for row in points],
+        "climb_rates": [[p.excess_power for p in row] for row in points],
+        "energy_heights": [[p.energy_height for p in row] for row in points],
+        "level_speeds": level,
+        "zoom_margin": zoom_margin(level[-1][CLIMB_ALTITUDES.index(CLIMB_TOP_DESIGN)]),
     }
 
 
@@ -54,8 +197,7 @@ def ideal_time_to_climb(
 def flight_envelope(mass: float, data: AircraftData = CITATION_II) -> dict:
     """Boundaries of the plant's envelope at a mass: 1-g stall speed and the M_MO speed per
     altitude [m/s], and the service ceiling [m] (100 ft/min)."""
-    from citation_plant.atmosphere import density_and_sound_speed
-    from citation_plant.performance import service_ceiling, stall_speed
+    from citation_plant.performance import service_ceiling
 
     altitudes = np.arange(0.0, 14001.0, 500.0)
     return {

@@ -525,7 +525,12 @@ _SETPOINT_KNOWNS: tuple[Variable, ...] = (
         valid=AIRSPEED_RANGE,
     ),
     Variable(
-        "climb_mode", "parameter", "", "Airspeed setpoint = best-rate-of-climb speed", type="Boolean", start=False
+        "climb_mode",
+        "parameter",
+        "",
+        "Airspeed setpoint = minimum-time-to-climb speed towards the altitude setpoint",
+        type="Boolean",
+        start=False,
     ),
     *_segments("altitude", "m", ALTITUDE_RANGE),
     *_segments("airspeed", "m/s", AIRSPEED_RANGE),

@@ -27,6 +27,7 @@ from .climb_design import CLIMB_TABLE_PATH, ideal_time_to_climb
 STEP_TIME = 1.0  # the steps of the tuning cases start at 1 s [s]
 CLIMB_TOP = 12000.0  # [m]
 CLIMB_MEASURED_TO = CLIMB_TOP - 100.0  # the last 100 m are the altitude capture [m]
+CLIMB_TIME_RATIO = 1.03  # at most this times the ideal minimum time to climb (issue 14 §2; it was 1.05) [1]
 
 
 @dataclass(frozen=True)
@@ -165,7 +166,7 @@ def _max_climb_requirements(result) -> list[Requirement]:
         Requirement(
             f"time to climb to {CLIMB_MEASURED_TO:.0f} m", figures["time_to_climb"], result["time"][-1], "<=", "s"
         ),
-        Requirement("time to climb / ideal minimum time to climb", ratio, 1.05, "<=", "1"),
+        Requirement("time to climb / ideal minimum time to climb", ratio, CLIMB_TIME_RATIO, "<=", "1"),
         Requirement("fuel burnt in the climb", burnt, 1.0, ">=", "kg"),
         *_envelope_requirements(result),
     ]

@@ -61,13 +61,17 @@ def test_fmu_outputs_follow_the_programs(schedule):
     assert values[9][0] == pytest.approx(1100.0)
 
 
-def test_climb_mode_follows_the_best_climb_speed(schedule):
+@pytest.mark.parametrize("altitude", [5000.0, 11700.0, 11900.0])  # climbing, zooming, after the zoom
+def test_climb_mode_follows_the_minimum_time_climb_speed(schedule, altitude):
     inst = schedule(climb_mode=True, altitude_initial=12000.0)
-    inst.set(altitude=5000.0, mass=6000.0)
+    inst.set(altitude=altitude, mass=6000.0)
     assert inst.step() == 0
-    expected = ClimbSpeeds.load(CLIMB_TABLE_PATH).speed(5000.0, 6000.0)
+    speeds = ClimbSpeeds.load(CLIMB_TABLE_PATH)
+    expected = speeds.speed(altitude, 6000.0, 12000.0)
     assert inst.get("airspeed_setpoint")[0] == pytest.approx(expected, rel=1e-12)
     assert inst.get("altitude_setpoint")[0] == 12000.0
+    if altitude == 11700.0:  # towards the altitude setpoint: below the energy-height speed
+        assert expected < speeds.speed(altitude, 6000.0) - 1.0
 
 
 def test_bad_step_size_and_bad_ramp_are_refused_with_a_message(schedule):

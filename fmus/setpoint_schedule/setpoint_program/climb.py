@@ -1,15 +1,26 @@
-"""Best-rate-of-climb speed for the current altitude and mass, from a table the design tools
+"""Minimum-time-to-climb speed for the current altitude and mass, from a table the design tools
 compute from the plant's performance model (`tecs-cosim design-climb`): JSON
 
-    {"altitudes": [m, ...], "masses": [kg, ...], "speeds": [[true airspeed, m/s, per altitude] per mass]}
+    {"altitudes": [m, ...], "masses": [kg, ...],
+     "speeds": [[true airspeed, m/s, per altitude] per mass],
+     "level_speeds": [[true airspeed, m/s, per altitude] per mass], "zoom_margin": m}
 
-Interpolated linearly in altitude and in mass, clamped at the table's edges.
+`speeds` is the energy-height climb (the speed of the highest specific excess power at each energy
+height), `level_speeds` the minimum-drag speed of level flight. A climb to a target altitude flies
+the energy-height speeds until its energy reaches that of the minimum-drag speed at `zoom_margin`
+below the target, then zooms: the speed falls at that constant energy, E = h + V^2 / (2 g), so the
+kinetic energy the climb gathered is turned into height; it ends the zoom at the minimum-drag speed
+and climbs the last `zoom_margin` at it. The margin keeps the zoom out of the autopilot's altitude
+capture, which would slow it. Interpolated linearly in altitude and in mass, clamped at the table's edges.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
+
+G0 = 9.80665  # standard gravity [m/s2]
 
 
 def _locate(grid: list[float], x: float) -> tuple[int, float]:
@@ -23,18 +34,51 @@ def _locate(grid: list[float], x: float) -> tuple[int, float]:
 
 
 class ClimbSpeeds:
+    """The climb table, interpolated.
+
+    Parameters
+    ----------
+    table : dict
+        The JSON table described in the module's docstring.
+    """
+
     def __init__(self, table: dict):
         self.altitudes = [float(h) for h in table["altitudes"]]
         self.masses = [float(m) for m in table["masses"]]
         self.speeds = [[float(v) for v in row] for row in table["speeds"]]
+        self.level_speeds = [[float(v) for v in row] for row in table["level_speeds"]]
+        self.zoom_margin = float(table["zoom_margin"])
 
     @classmethod
     def load(cls, path: Path) -> ClimbSpeeds:
         return cls(json.loads(Path(path).read_text()))
 
-    def speed(self, altitude: float, mass: float) -> float:
-        """Best-rate-of-climb true airspeed [m/s] at an altitude [m] and mass [kg]."""
+    def _interpolate(self, rows: list[list[float]], altitude: float, mass: float) -> float:
         i, fh = _locate(self.altitudes, altitude)
         j, fm = _locate(self.masses, mass)
-        along = [row[i] + fh * (row[i + 1] - row[i]) for row in (self.speeds[j], self.speeds[j + 1])]
+        along = [row[i] + fh * (row[i + 1] - row[i]) for row in (rows[j], rows[j + 1])]
         return along[0] + fm * (along[1] - along[0])
+
+    def speed(self, altitude: float, mass: float, target: float | None = None) -> float:
+        """Climb true airspeed [m/s] at an altitude [m] and mass [kg].
+
+        Parameters
+        ----------
+        altitude : float
+            Current altitude [m].
+        mass : float
+            Current mass [kg].
+        target : float, optional
+            The altitude the climb ends at [m]. Given, the speed is the lower of the energy-height
+            speed and the zoom's, sqrt(2 g (E_z - h)) with E_z = h_z + V_md(h_z)^2 / (2 g), where
+            the zoom ends at h_z = target - zoom_margin; from h_z to the target V_md(h), above it
+            V_md(target). Without it, the energy-height speed.
+        """
+        climb = self._interpolate(self.speeds, altitude, mass)
+        if target is None:
+            return climb
+        zoom_end = target - self.zoom_margin
+        if altitude >= zoom_end:
+            return min(climb, self._interpolate(self.level_speeds, min(altitude, target), mass))
+        final = self._interpolate(self.level_speeds, zoom_end, mass)
+        return min(climb, math.sqrt(final * final + 2.0 * G0 * (zoom_end - altitude)))
