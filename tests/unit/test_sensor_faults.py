@@ -72,10 +72,10 @@ def corrupted(signals: tuple, kind: str, start: float, end: float, amount: float
 def reference():
     flights = {}
 
-    def get(manoeuvre: str):
-        if manoeuvre not in flights:
-            flights[manoeuvre] = fly(Aircraft(altitude=H0, true_airspeed=V0), MANOEUVRES[manoeuvre], DURATION)
-        return flights[manoeuvre]
+    def get(manoeuvre: str, duration: float = DURATION):
+        if (manoeuvre, duration) not in flights:
+            flights[manoeuvre, duration] = fly(Aircraft(altitude=H0, true_airspeed=V0), MANOEUVRES[manoeuvre], duration)
+        return flights[manoeuvre, duration]
 
     return get
 
@@ -105,19 +105,25 @@ def _check_safe(trace):
 # onset [s] (None: not detected), largest deviation from the fault-free flight: altitude [m],
 # airspeed [m/s]. A NaN and a jump are detected at the first sample and flown alike; both are
 # flown for the signals the outer loop and the core need, one of them for the others.
+# R: a bound restated after the plant's calibration (issue 13), 1.5 x the deviation measured on the
+# calibrated plant (shown; in brackets the uncalibrated plant's, which the old bound was a margin
+# over). The detection, the hold and the recovery times did not move; the deviations did because
+# the calibrated plant has more thrust left at 7000 m (trim throttle 0.756 instead of 0.810), so a
+# core held at the thrust of a climb or an acceleration drifts further from the fault-free flight,
+# which meanwhile climbs and accelerates faster.
 CASES = [
     (("altitude",), "freeze", "climb", 30.0, 0.0, False, 0.6, 0.01, 0.001),
     (("altitude",), "jump", "climb", 30.0, 50.0, False, 0.0, 0.01, 0.001),
     (("altitude",), "nan", "climb", 30.0, 0.0, False, 0.0, 0.01, 0.001),
-    (("true_airspeed",), "freeze", "accelerate", 20.0, 0.0, False, 1.5, 0.02, 0.002),
+    (("true_airspeed",), "freeze", "accelerate", 20.0, 0.0, False, 1.5, 0.02, 0.0068),  # R: 0.00449 (0.000705)
     (("true_airspeed",), "jump", "accelerate", 20.0, 10.0, False, 0.0, 0.01, 0.001),
     (("true_airspeed",), "nan", "accelerate", 20.0, 0.0, False, 0.0, 0.01, 0.001),
     (("flight_path_angle",), "freeze", "climb", 30.0, 0.0, False, None, 0.2, 0.01),
-    (("flight_path_angle",), "jump", "climb", 30.0, 0.1, True, 0.0, 2.5, 0.15),
-    (("flight_path_angle",), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.15),
-    (("airspeed_rate",), "freeze", "accelerate", 12.0, 0.0, True, 3.5, 6.0, 0.7),
-    (("airspeed_rate",), "jump", "accelerate", 20.0, 1.0, True, 0.0, 3.0, 0.15),
-    (("airspeed_rate",), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.15),
+    (("flight_path_angle",), "jump", "climb", 30.0, 0.1, True, 0.0, 2.5, 0.25),  # R: 0.161 m/s (0.0904)
+    (("flight_path_angle",), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.25),  # R: 0.161 m/s (0.0904)
+    (("airspeed_rate",), "freeze", "accelerate", 12.0, 0.0, True, 3.5, 9.6, 1.4),  # R: 6.35 m (4.78), 0.92 m/s (0.549)
+    (("airspeed_rate",), "jump", "accelerate", 20.0, 1.0, True, 0.0, 3.0, 0.45),  # R: 0.300 m/s (0.0795)
+    (("airspeed_rate",), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.45),  # R: 0.300 m/s (0.0795)
     (("pitch_angle",), "freeze", "climb", 10.0, 0.0, False, 2.0, 2.5, 0.15),
     (("pitch_angle",), "jump", "climb", 30.0, 0.1, False, 0.0, 0.01, 0.001),
     (("pitch_rate",), "freeze", "climb", 10.0, 0.0, False, 3.0, 0.2, 0.01),
@@ -131,9 +137,9 @@ CASES = [
     (("elevator",), "nan", "climb", 30.0, 0.0, False, 0.0, 0.01, 0.001),
     # a signal and its rate at once: no estimate left for one loop; the rate returns first (on its
     # own checks), then the signal against it, each after the confirmation time
-    (("altitude", "flight_path_angle"), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.15),
-    (("pitch_angle", "pitch_rate"), "nan", "climb", 30.0, 0.0, True, 0.0, 3.0, 0.15),
-    (("thrust", "throttle"), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.15),
+    (("altitude", "flight_path_angle"), "nan", "climb", 30.0, 0.0, True, 0.0, 2.5, 0.30),  # R: 0.197 m/s (0.105)
+    (("pitch_angle", "pitch_rate"), "nan", "climb", 30.0, 0.0, True, 0.0, 3.0, 0.34),  # R: 0.221 m/s (0.132)
+    (("thrust", "throttle"), "nan", "accelerate", 20.0, 0.0, True, 0.0, 3.0, 0.33),  # R: 0.218 m/s (0.021)
 ]
 
 
@@ -214,6 +220,10 @@ def test_sensor_fault_is_detected_flown_safely_and_recovered(
 
 
 LONG = 60.0  # [s]
+# the long faults' flights: 100 s more than the others, since a core held for 60 s in the climb
+# leaves the calibrated plant 144 m above the fault-free flight (at 200 s it was still 0.46 m and
+# 0.11 m/s off it)
+LONG_DURATION = DURATION + 100.0  # [s]
 
 
 @pytest.mark.parametrize(
@@ -222,7 +232,7 @@ LONG = 60.0  # [s]
         (("altitude",), "freeze", "climb", 30.0, 0.01, 0.001),
         (("true_airspeed",), "nan", "accelerate", 20.0, 0.01, 0.001),
         (("pitch_rate",), "nan", "climb", 30.0, 0.01, 0.001),
-        (("flight_path_angle",), "nan", "climb", 30.0, 60.0, 1.0),
+        (("flight_path_angle",), "nan", "climb", 30.0, 220.0, 1.6),  # R: 144 m (41.8), 1.04 m/s (0.595)
         (("airspeed_rate",), "nan", "accelerate", 20.0, 20.0, 2.0),
     ],
     ids=lambda v: v if isinstance(v, str) else None,
@@ -231,19 +241,21 @@ def test_a_long_fault_is_flown_on_the_estimate_or_the_held_core(
     reference, signals, kind, manoeuvre, start, max_dh, max_dv
 ):
     """60 s: an estimate flies as well as the sensor (this plant has no sensor errors); a held core
-    holds the pitch attitude and the thrust, and the manoeuvre goes on until the signal returns."""
-    ref = reference(manoeuvre)
+    holds the pitch attitude and the thrust, and the manoeuvre goes on until the signal returns.
+    R: as in CASES (held at full thrust for 60 s, the calibrated plant climbs 5.5 m/s where the
+    uncalibrated one climbed 4 m/s, and overshoots the +300 m further)."""
+    ref = reference(manoeuvre, LONG_DURATION)
     trace = fly(
         Aircraft(altitude=H0, true_airspeed=V0),
         MANOEUVRES[manoeuvre],
-        DURATION,
+        LONG_DURATION,
         corrupt=corrupted(signals, kind, start, start + LONG),
     )
     dh = np.abs(trace.plant["altitude"] - ref.plant["altitude"])
     dv = np.abs(trace.plant["true_airspeed"] - ref.plant["true_airspeed"])
     print(
         f"\n{'+'.join(signals)} {kind} for {LONG:g} s ({manoeuvre}): deviation from the fault-free flight "
-        f"{dh.max():.3g} m, {dv.max():.3g} m/s"
+        f"{dh.max():.3g} m, {dv.max():.3g} m/s; at the end {dh[-1]:.2g} m, {dv[-1]:.2g} m/s"
     )
     assert set(fault_names(int(trace.autopilot["sensor_fault"].max()))) == set(signals)
     assert trace.autopilot["sensor_fault"][-1] == 0
