@@ -3,7 +3,8 @@ the FMI plumbing and the variables in the generated `aircraft3dof_interface`.
 
 The plant trims itself from its parameters when initialization ends; inputs the master has not set
 hold the trim commands. `trimmed` says whether it did: after a failed trim every Real output and
-calculated parameter reads NaN.
+calculated parameter reads NaN. One engine fails at the communication point nearest to
+`engine_failure_time` (if it is not negative).
 """
 
 from dataclasses import replace
@@ -47,7 +48,9 @@ class Aircraft3DoF(InterfaceSlave):
         }
 
     def advance(self, current_time: float, step_size: float) -> list:
-        notes = self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])
+        failure = self.values["engine_failure_time"]
+        failed = self.aircraft.fail_engine() if 0.0 <= failure < current_time + 0.5 * step_size else []
+        notes = failed + self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])
         self.outputs.update(self.aircraft.outputs())
         return notes
 

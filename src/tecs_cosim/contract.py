@@ -206,6 +206,13 @@ _AIRCRAFT3DOF_PARAMETERS: tuple[Variable, ...] = (
         start=CITATION_II.engines_operating,
         valid=(1, 2),  # checked by the plant (the FMI plumbing checks Real ranges only)
     ),
+    Variable(
+        "engine_failure_time",
+        "parameter",
+        "s",
+        "Time at which one engine fails in flight (at the nearest communication point); negative: never",
+        start=-1.0,
+    ),
     _data_parameter("wing_area", "m2", "Wing reference area S"),
     _data_parameter("mean_aerodynamic_chord", "m", "Mean aerodynamic chord c"),
     _data_parameter("basic_empty_mass", "kg", "Basic empty mass BEW"),

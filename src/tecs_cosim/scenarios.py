@@ -1,4 +1,5 @@
-"""The paper's four cases (section 4) as co-simulation scenarios: parameter sets and requirements.
+"""The paper's four cases (section 4) and an engine failure in a climb as co-simulation scenarios:
+parameter sets and requirements.
 
 Each scenario is a parameter set for the SSP system (component names `setpoints`, `autopilot`,
 `aircraft`), a stop time, the requirement checks its results must pass, its plot (drawn by
@@ -213,6 +214,98 @@ def _resilience_requirements(result) -> list[Requirement]:
     ]
 
 
+# The engine failure in a climb (issue 13 §1): from 1000 m / 100 m/s the aircraft climbs to 3000 m,
+# one engine fails 40 s into the climb. SoECP must hold the speed and the climb fall to the steady
+# climb of one engine at full throttle.
+ENGINE_FAILURE_START = (1000.0, 100.0, DEFAULT_MASS)  # altitude [m], true airspeed [m/s], mass [kg]
+ENGINE_FAILURE_TOP = 3000.0  # [m]
+ENGINE_FAILURE_TIME = 40.0  # [s]
+ENGINE_FAILURE_END = 900.0  # [s]
+ENGINE_FAILURE_RECOVERY = 120.0  # the airspeed is back within 1 m/s of its setpoint this long after the failure [s]
+ENGINE_FAILURE_SPEED_LOSS = 0.1  # the largest airspeed loss after the failure, share of the setpoint [1]
+ENGINE_FAILURE_CLIMB = 0.05  # climb rate within this share of one engine's steady climb rate [1]
+
+
+def _engine_failure_phase(result) -> np.ndarray:
+    """The one-engine climb, recovered: from ENGINE_FAILURE_RECOVERY after the failure until the
+    altitude capture (the last 100 m)."""
+    t, h = result["time"], result["aircraft.altitude"]
+    return (t >= ENGINE_FAILURE_TIME + ENGINE_FAILURE_RECOVERY) & (h < ENGINE_FAILURE_TOP - 100.0)
+
+
+def engine_failure_figures(result) -> dict:
+    """The flown climb rate against the steady climb rate of one engine at full throttle at the same
+    altitude, airspeed and mass (`performance.climb_rate`), every 1 s of the recovered one-engine
+    climb: the worst ratio either side, and the largest airspeed loss after the failure [m/s]."""
+    from dataclasses import replace
+
+    t = result["time"]
+    one = replace(CITATION_II, engines_operating=1)
+    phase = np.nonzero(_engine_failure_phase(result))[0]
+    every = max(1, int(round(1.0 / (t[1] - t[0]))))
+    ratios = [
+        result["aircraft.climb_rate"][i]
+        / climb_rate(
+            one, result["aircraft.altitude"][i], result["aircraft.true_airspeed"][i], result["aircraft.mass"][i]
+        )
+        for i in phase[::every]
+    ]
+    after = t >= ENGINE_FAILURE_TIME
+    loss = float(np.max(result["setpoints.airspeed_setpoint"][after] - result["aircraft.true_airspeed"][after]))
+    return {
+        "lowest_climb_ratio": min(ratios) if ratios else math.nan,
+        "highest_climb_ratio": max(ratios) if ratios else math.nan,
+        "one_engine_climb_samples": len(ratios),
+        "airspeed_loss": loss,
+    }
+
+
+def _engine_failure_requirements(result) -> list[Requirement]:
+    t, v = result["time"], result["aircraft.true_airspeed"]
+    target = result["setpoints.airspeed_setpoint"]
+    figures = engine_failure_figures(result)
+    phase = _engine_failure_phase(result)
+    soecp = (result["autopilot.control_priority"] == SPEED_ON_ELEVATOR) & (result["autopilot.thrust_limited"] > 0.5)
+    share = float(soecp[phase].mean()) if phase.any() else math.nan
+    recovered = t >= ENGINE_FAILURE_TIME + ENGINE_FAILURE_RECOVERY
+    settled = float(np.abs(v - target)[recovered].max())
+    final = float(abs(result["aircraft.altitude"][-1] - ENGINE_FAILURE_TOP))
+    worst_climb = max(1.0 - figures["lowest_climb_ratio"], figures["highest_climb_ratio"] - 1.0)
+    return [
+        Requirement(
+            "largest airspeed loss after the failure / setpoint",
+            figures["airspeed_loss"] / ENGINE_FAILURE_START[1],
+            ENGINE_FAILURE_SPEED_LOSS,
+            "<=",
+            "1",
+        ),
+        Requirement(
+            f"worst airspeed deviation from {ENGINE_FAILURE_RECOVERY:.0f} s after the failure",
+            settled,
+            1.0,
+            "<=",
+            "m/s",
+        ),
+        Requirement("SoECP with thrust at maximum in the one-engine climb (share)", share, 0.95, ">=", "1"),
+        Requirement(
+            "worst climb rate / one engine's steady climb rate, off 1", worst_climb, ENGINE_FAILURE_CLIMB, "<=", "1"
+        ),
+        Requirement("altitude at the end from the setpoint", final, 2.0, "<=", "m"),
+        # the failure is the aircraft's, not a sensor's: the monitor must not take it for one
+        Requirement(
+            "samples with a sensor fault flagged", float(np.sum(result["autopilot.sensor_fault"] != 0)), 0.0, "<=", "1"
+        ),
+        *_envelope_requirements(result),
+    ]
+
+
+def _engine_failure_parameters() -> dict:
+    altitude, airspeed, mass = ENGINE_FAILURE_START
+    return _trim_point(altitude, airspeed, mass, **{"aircraft.engine_failure_time": ENGINE_FAILURE_TIME}) | _step(
+        "altitude", 1, STEP_TIME, ENGINE_FAILURE_TOP
+    )
+
+
 def _step(channel: str, k: int, time: float, value: float, ramp: float = 0.0) -> dict:
     return {
         f"setpoints.{channel}_time_{k}": time,
@@ -296,6 +389,16 @@ def _scenarios() -> dict[str, Scenario]:
             _resilience_requirements,
             "Fig. 7",
             _plot_resilience,
+        ),
+        Scenario(
+            "engine-failure",
+            "climb from 1000 m to 3000 m at 100 m/s, one engine fails at 40 s: SoECP holds the speed",
+            ENGINE_FAILURE_END,
+            _engine_failure_parameters(),
+            _engine_failure_requirements,
+            "none (issue 13)",
+            _plot_resilience,
+            engine_failure_figures,
         ),
     )
     return {s.name: s for s in made}

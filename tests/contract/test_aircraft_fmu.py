@@ -281,3 +281,40 @@ def test_engines_operating_other_than_two_or_one_refuses_to_start(instance):
     plant = instance(engines_operating=3)
     assert plant.step() == DISCARD
     assert any("engines_operating = 3" in line for line in plant.log), plant.log
+
+
+def test_engine_failure_in_flight_through_the_fmu(instance):
+    """One engine fails at the communication point nearest engine_failure_time: the flight from there
+    is the in-process one with fail_engine() at that step (the run-down, the windmilling and the
+    rudder trim drag included), it is logged once, and a state saved before the failure flies it
+    again after a restore."""
+    plant = instance(engine_failure_time=0.5)
+    reference = Aircraft()
+    names = list(reference.outputs())
+    trim = reference.trim_point
+    saved = None
+    for k in range(200):  # 4 s at the trim commands; the step from 0.5 s flies one engine
+        if k == 10:
+            saved = plant.slave.getFMUstate(), plant.time
+        if k == 25:
+            assert reference.fail_engine()
+        assert plant.step() == 0
+        reference.step(0.02, trim.elevator, trim.throttle)
+        assert plant.get(*names) == list(reference.outputs().values())
+    assert reference.data.engines_operating == 1
+    assert sum("one engine failed" in line for line in plant.log) == 1, plant.log
+    after = plant.get(*names)
+    plant.slave.setFMUstate(saved[0])
+    plant.time = saved[1]
+    for _ in range(190):
+        assert plant.step() == 0
+    assert plant.get(*names) == after
+
+
+def test_no_engine_failure_by_default(instance):
+    plant = instance()
+    reference = Aircraft()
+    for _ in range(100):
+        assert plant.step() == 0
+        reference.step(0.02, reference.trim_point.elevator, reference.trim_point.throttle)
+    assert plant.get("max_thrust") == [reference.outputs()["max_thrust"]]

@@ -7,6 +7,7 @@ hear about (a refused step), and returns notes (clipped inputs) for the log.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from .atmosphere import density_and_sound_speed
 from .data import CITATION_II, AircraftData
@@ -22,6 +23,7 @@ DEFAULT_AIRSPEED = DEFAULT_MACH * density_and_sound_speed(DEFAULT_ALTITUDE)[1]  
 ELEVATOR_COMMAND_RANGE = (-math.pi / 2.0, math.pi / 2.0)  # [rad]
 THROTTLE_COMMAND_RANGE = (-0.5, 1.5)  # [1]
 THROTTLE_LIMITS = (0.0, 1.0)  # [1]
+RUN_DOWN_END = 10.0  # a failed engine's thrust is gone after this many spool time constants (e^-10) [1]
 
 
 class PlantError(Exception):
@@ -91,6 +93,8 @@ class Aircraft:
         self.data = data
         self.trim_point = trim(data, altitude, true_airspeed, mass, flight_path_angle)
         self.zero_fuel_mass, _ = data.zero_fuel_and_fuel(mass)
+        self.fuel_burn = fuel_burn
+        self.since_failure: float | None = None  # time since an engine failed while it runs down [s]
         self.dynamics = Dynamics(data, self.zero_fuel_mass, fuel_burn)
         self.state = list(self.trim_point.state)
         self.elevator_command = self.trim_point.elevator
@@ -117,6 +121,19 @@ class Aircraft:
             notes,
         )
         throttle = self._checked("throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes)
+        if self.since_failure is not None:  # a failed engine running down
+            saved = self.data, self.dynamics, self.since_failure, self._derivative
+            self._run_down(dt)
+            try:
+                self._derivative, _ = self.dynamics.evaluate(self.state, self.elevator_command, self.throttle_command)
+                return self._advance(dt, elevator, throttle, notes)
+            except PlantError:
+                self.data, self.dynamics, self.since_failure, self._derivative = saved
+                raise
+        return self._advance(dt, elevator, throttle, notes)
+
+    def _advance(self, dt: float, elevator: float, throttle: float, notes: list[str]) -> list[str]:
+        """Integrate one step with the checked commands; the state is kept if the step is refused."""
         new_state = self.dynamics.step(self.state, dt, elevator, throttle, self._derivative)
         derivative, condition = self.dynamics.evaluate(new_state, elevator, throttle)
         self._check_envelope(new_state, condition)
@@ -124,6 +141,31 @@ class Aircraft:
         self.elevator_command, self.throttle_command = elevator, throttle
         self._derivative, self.condition = derivative, condition
         return notes
+
+    def fail_engine(self) -> list[str]:
+        """One engine fails now: from here on the aircraft flies as with `engines_operating = 1`
+        (half the maximum thrust, the dead engine's windmilling drag, the rudder trim drag), the
+        failed engine running down with the spool lag (its share of thrust e^(-t / tau), the
+        engine-out drag growing as 1 - that share; gone after RUN_DOWN_END time constants).
+        Nothing happens if only one engine is running; return notes for the log."""
+        if self.data.engines_operating == 1:
+            return []
+        self.since_failure = 0.0
+        self._use_engines(1, 1.0)
+        return ["one engine failed: it runs down; half the thrust, windmilling and rudder trim drag from here on"]
+
+    def _run_down(self, dt: float) -> None:
+        """The failed engine's share of thrust over the next step of dt [s], at its midpoint."""
+        tau = self.data.engine_time_constant
+        since = self.since_failure + dt
+        share = math.exp(-(since - 0.5 * dt) / tau) if since < RUN_DOWN_END * tau else 0.0
+        self._use_engines(1, share)
+        self.since_failure = since if share > 0.0 else None
+
+    def _use_engines(self, engines: int, failing_share: float = 0.0) -> None:
+        """The data and the dynamics of `engines` operating (2 or 1) and a failing one's share."""
+        self.data = replace(self.data, engines_operating=engines, failing_engine_share=failing_share)
+        self.dynamics = Dynamics(self.data, self.zero_fuel_mass, self.fuel_burn)
 
     def _checked(self, name: str, value: float, accepted: tuple, limits: tuple, notes: list[str]) -> float:
         """The command clipped to its limits; InputError if it is not finite or far outside."""
@@ -191,6 +233,9 @@ class Aircraft:
             "elevator_command": self.elevator_command,
             "throttle_command": self.throttle_command,
             "clip_reported": sorted(self._clip_reported),
+            "engines_operating": int(self.data.engines_operating),
+            "failing_engine_share": self.data.failing_engine_share,
+            "since_failure": self.since_failure,
         }
 
     def set_state(self, saved: dict) -> None:
@@ -199,6 +244,8 @@ class Aircraft:
         self.elevator_command = saved["elevator_command"]
         self.throttle_command = saved["throttle_command"]
         self._clip_reported = set(saved["clip_reported"])
+        self._use_engines(saved["engines_operating"], saved["failing_engine_share"])
+        self.since_failure = saved["since_failure"]
         self._derivative, self.condition = self.dynamics.evaluate(
             self.state, self.elevator_command, self.throttle_command
         )

@@ -47,6 +47,9 @@ class AircraftData:
     # One engine out (docs/aircraft-data.md, "One engine out"): the other engine windmills and
     # the rudder holds the yaw moment of the asymmetric thrust
     engines_operating: int = 2  # 2, or 1: half the thrust, windmilling and rudder trim drag
+    # with one engine operating, the share of its maximum thrust the other still gives while it runs
+    # down after a failure in flight (1 at the failure, to 0 with engine_time_constant) [1]
+    failing_engine_share: float = 0.0
     engine_inlet_diameter: float = 0.686  # D [m] (S5)
     windmill_drag_factor: float = 0.3  # D_wm / (q pi D^2 / 4) of the dead engine (estimate)
     engine_lateral_offset: float = 1.503  # y_E, thrust line to the plane of symmetry [m] (S9)

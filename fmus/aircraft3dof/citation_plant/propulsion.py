@@ -12,11 +12,12 @@ def max_thrust_model(data: AircraftData):
     """Return `max_thrust(density, mach) -> T_max [N]`, the maximum installed thrust of the
     engines operating.
 
-    T_max = (N_op / 2) eta T_max0 sigma^n (1 + sigma^m (a1 M + a2 M^2)), sigma = rho / rho0 with
+    T_max = (N / 2) eta T_max0 sigma^n (1 + sigma^m (a1 M + a2 M^2)), sigma = rho / rho0 with
     density in kg/m3, eta the installation factor, m the fading of the Mach lapse with altitude
-    and N_op the engines operating (2 or 1).
+    and N the engines giving thrust: 2, or 1 plus the share a failing engine still gives.
     """
-    t0 = 0.5 * data.engines_operating * data.thrust_installation_factor * data.max_thrust_sea_level
+    engines = 2.0 if data.engines_operating == 2 else 1.0 + data.failing_engine_share
+    t0 = 0.5 * engines * data.thrust_installation_factor * data.max_thrust_sea_level
     n, m, a1, a2 = data.thrust_lapse_exponent, data.thrust_mach_fade, data.thrust_mach_1, data.thrust_mach_2
 
     def max_thrust(density, mach):
@@ -32,10 +33,12 @@ def engine_out_drag_model(data: AircraftData):
     Zero with both engines operating. With one: the dead engine's windmilling drag
     D_wm = C_wm q pi D^2 / 4 and the rudder trim drag, the induced drag of the fin carrying the side
     force that balances the yaw moment, Y = (T + D_wm) y_E / l_V, D_trim = Y^2 / (q pi A_V S_V e_V)
-    (wings level, no sideslip). Dynamic pressure in Pa, thrust of the live engine in N.
+    (wings level, no sideslip). Dynamic pressure in Pa, thrust of the live engine in N. While a
+    failed engine runs down (`failing_engine_share` s > 0) the drag is (1 - s) of that.
     """
     if data.engines_operating == 2:
         return lambda dynamic_pressure, thrust: 0.0
+    stopped = 1.0 - data.failing_engine_share
     windmill_area = data.windmill_drag_factor * math.pi * data.engine_inlet_diameter**2 / 4.0
     moment_arm = data.engine_lateral_offset / data.vertical_tail_arm
     fin = math.pi * data.vertical_tail_aspect_ratio * data.vertical_tail_area * data.vertical_tail_efficiency
@@ -43,7 +46,7 @@ def engine_out_drag_model(data: AircraftData):
     def engine_out_drag(dynamic_pressure, thrust):
         windmill = windmill_area * dynamic_pressure
         side_force = (thrust + windmill) * moment_arm
-        return windmill + side_force * side_force / (dynamic_pressure * fin)
+        return stopped * (windmill + side_force * side_force / (dynamic_pressure * fin))
 
     return engine_out_drag
 
