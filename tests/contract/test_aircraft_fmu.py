@@ -318,3 +318,46 @@ def test_no_engine_failure_by_default(instance):
         assert plant.step() == 0
         reference.step(0.02, reference.trim_point.elevator, reference.trim_point.throttle)
     assert plant.get("max_thrust") == [reference.outputs()["max_thrust"]]
+
+
+@pytest.mark.parametrize(
+    "engines",
+    [2, pytest.param(1, marks=pytest.mark.xfail(strict=True, reason="one-engine ceiling 6332 m, published 7681 m"))],
+)
+def test_published_ceiling_through_the_fmu(instance, engines):
+    """At the in-process service ceiling (100 ft/min at the best climb speed, 6033 kg) the FMU
+    trims at full throttle; that ceiling is within its calibration target (300 m / 500 m) of the
+    published one."""
+    from dataclasses import replace
+
+    from citation_plant import CITATION_II
+    from citation_plant.performance import SERVICE_CEILING_CLIMB_RATE, best_climb, service_ceiling
+    from tecs_cosim.calibration import GROSS_MASS, TARGETS
+
+    data = replace(CITATION_II, engines_operating=engines)
+    ceiling = service_ceiling(data, GROSS_MASS)
+    climb = best_climb(data, ceiling, GROSS_MASS)
+    plant = instance(
+        initial_altitude=ceiling,
+        initial_airspeed=climb.true_airspeed,
+        initial_mass=GROSS_MASS,
+        initial_flight_path_angle=math.asin(SERVICE_CEILING_CLIMB_RATE / climb.true_airspeed),
+        engines_operating=engines,
+    )
+    # the ceiling's root search stops within 1 m: 1 m of height is 5e-4 of throttle there
+    assert plant.get("trim_throttle")[0] == pytest.approx(1.0, abs=1e-3)
+    target = TARGETS[1] if engines == 2 else TARGETS[4]
+    assert abs(ceiling - target.published) <= target.tolerance
+
+
+def test_published_fastest_level_flight_through_the_fmu(instance):
+    """At the in-process fastest level flight (6033 kg) the FMU trims level at full throttle; that
+    speed is within 3 % of the published cruise speed."""
+    from citation_plant import CITATION_II
+    from citation_plant.performance import fastest_level_flight
+    from tecs_cosim.calibration import GROSS_MASS, TARGETS
+
+    altitude, speed = fastest_level_flight(CITATION_II, GROSS_MASS)
+    plant = instance(initial_altitude=altitude, initial_airspeed=speed, initial_mass=GROSS_MASS)
+    assert plant.get("trim_throttle")[0] == pytest.approx(1.0, abs=1e-3)
+    assert abs(speed - TARGETS[2].published) <= TARGETS[2].tolerance
