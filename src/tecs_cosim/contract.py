@@ -212,6 +212,7 @@ _AIRCRAFT3DOF_PARAMETERS: tuple[Variable, ...] = (
         "s",
         "Time at which one engine fails in flight (at the nearest communication point); negative: never",
         start=-1.0,
+        valid=(-1.0, 1.0e6),  # -1 is never; 1e6 s (11.6 days) is beyond any flight
     ),
     _data_parameter("wing_area", "m2", "Wing reference area S"),
     _data_parameter("mean_aerodynamic_chord", "m", "Mean aerodynamic chord c"),
