@@ -162,9 +162,11 @@ def test_reset_and_initialize_again_equals_a_fresh_instance(make, model):
     assert status(subject.slave, "reset") == "OK"
     for v in subject.md.modelVariables:  # back to the start values, as after fmi2Instantiate
         if v.causality in ("input", "parameter") and v.start is not None:
-            get = {"Boolean": subject.slave.getBoolean, "String": subject.slave.getString}.get(
-                v.type, subject.slave.getReal
-            )
+            get = {
+                "Boolean": subject.slave.getBoolean,
+                "String": subject.slave.getString,
+                "Integer": subject.slave.getInteger,
+            }.get(v.type, subject.slave.getReal)
             value = get([v.valueReference])[0]
             assert (value.decode() if isinstance(value, bytes) else value) == _start_value(v), v.name
     _initialize(subject, model)
