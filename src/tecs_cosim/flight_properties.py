@@ -16,8 +16,11 @@ lie far outside the envelope). `fly` co-simulates it through the runner on an SS
   climb rate to spare, and the flight leaves enough time after the last setpoint change, the
   aircraft ends within REACH_ALTITUDE and REACH_AIRSPEED of them.
 
-The random generation of cases (hypothesis strategies) is in the tests (`tests/property`); this
-module has no test dependency, so a regression case replays anywhere.
+`checks` gives each rule's figure (what the campaign's summary tallies). The random generation of
+cases is `tecs_cosim.hostile_flights`; this module has no test dependency, so a regression case
+replays anywhere. A case file (`FlightCase.to_json`) holds the start point, the programs, the stop
+time, a label and `parameters`, the FMU parameters the case is flown with beyond those (e.g. a
+control law): one more axis is one more entry there.
 """
 
 from __future__ import annotations
@@ -64,14 +67,18 @@ class FlightCase:
     airspeed_program: tuple[Segment, ...] = ()
     stop_time: float = 300.0  # [s]
     label: str = field(default="", compare=False)  # what kind of case (for statistics)
+    # "component.variable" -> value set after the case's own values: the axes a campaign flies
+    # the case along (e.g. the autopilot's control law)
+    parameters: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for program in (self.altitude_program, self.airspeed_program):
             if len(program) > SETPOINT_SEGMENTS:
                 raise ValueError(f"at most {SETPOINT_SEGMENTS} segments per channel, not {len(program)}")
 
-    def overrides(self) -> dict[str, float | bool]:
-        """The runner's `--set` values of this case (every setpoint segment, used or not)."""
+    def overrides(self) -> dict[str, float | bool | str]:
+        """The runner's `--set` values of this case (every setpoint segment, used or not, then
+        its `parameters`)."""
         values: dict[str, float | bool] = {
             "aircraft.initial_altitude": self.altitude,
             "aircraft.initial_airspeed": self.airspeed,
@@ -90,7 +97,7 @@ class FlightCase:
                     f"setpoints.{channel}_value_{k}": value,
                     f"setpoints.{channel}_ramp_{k}": ramp,
                 }
-        return values
+        return values | self.parameters
 
     def last_change(self) -> float:
         """When the last setpoint segment ends [s] (0 if there is none)."""
@@ -139,47 +146,139 @@ def reachable(case: FlightCase, result: Result) -> bool:
     return climb_rate(CITATION_II, altitude, airspeed, mass) >= REACH_CLIMB_MARGIN
 
 
-def violations(case: FlightCase, result: Result) -> list[str]:
-    """What the flight broke ([] if nothing), each with its measured value."""
-    found = []
-    if not result.complete:
-        found.append(f"the run stopped: {result.error}")
-    if not np.all(np.isfinite(result.values)):
-        bad = sorted({result.names[j] for j in np.nonzero(~np.isfinite(result.values))[1]})
-        found.append(f"non-finite values in {', '.join(bad)}")
-        return found
-    limits = Limits()
+@dataclass(frozen=True)
+class Check:
+    """One rule applied to one flight: its measured figure against its limit.
+
+    Parameters
+    ----------
+    rule : str
+        The rule's name (one of RULES).
+    value : float
+        The flight's figure, in `unit`.
+    limit : float
+        The rule's bound, in `unit`.
+    comparison : str
+        ``"<"``, ``"<="`` or ``">="``: how `value` must compare with `limit`.
+    unit : str
+        The unit of `value` and `limit`.
+    message : str
+        What the flight broke, with its measured value (meaningful when the check fails).
+    """
+
+    rule: str
+    value: float
+    limit: float
+    comparison: str
+    unit: str
+    message: str
+
+    @property
+    def passed(self) -> bool:
+        if self.comparison == "<":
+            return self.value < self.limit
+        if self.comparison == "<=":
+            return self.value <= self.limit
+        return self.value >= self.limit
+
+
+_LIMITS = Limits()
+_BOUNDS = {  # actuator column -> (lower, upper) bound [1 or rad]
+    "aircraft.throttle": (0.0, 1.0),
+    "autopilot.throttle_command": (0.0, 1.0),
+    "aircraft.elevator": (_LIMITS.elevator_min, _LIMITS.elevator_max),
+    "autopilot.elevator_command": (_LIMITS.elevator_min, _LIMITS.elevator_max),
+}
+BOUND_TOLERANCE = 1e-12  # beyond an actuator's limit [1 or rad]
+
+
+def _bound_rule(column: str) -> str:
+    return f"{column.replace('.', '_')}_beyond_limits"
+
+
+# rule -> (its limit, comparison, unit); the flight's figure of each is in `checks`
+RULES = {
+    "run_complete": (1.0, ">=", "1"),
+    "non_finite_outputs": (0.0, "<=", "1"),
+    "alpha_above_max_lift": (0.0, "<", "rad"),
+    "lowest_stall_ratio": (_LIMITS.stall_margin - STALL_TOLERANCE, ">=", "1"),
+    "highest_mach": (_LIMITS.max_operating_mach + MACH_TOLERANCE, "<=", "1"),
+    "lowest_altitude": (_LIMITS.min_altitude - FLOOR_TOLERANCE, ">=", "m"),
+    **{_bound_rule(c): (BOUND_TOLERANCE, "<=", "rad" if "elevator" in c else "1") for c in _BOUNDS},
+    "final_altitude_error": (REACH_ALTITUDE, "<=", "m"),
+    "final_airspeed_error": (REACH_AIRSPEED, "<=", "m/s"),
+}
+
+
+def _check(rule: str, value: float, message: str) -> Check:
+    limit, comparison, unit = RULES[rule]
+    return Check(rule, float(value), limit, comparison, unit, message)
+
+
+def checks(case: FlightCase, result: Result) -> list[Check]:
+    """Every rule that applies to the flight, with its figure.
+
+    A flight with non-finite outputs is judged on that alone; the final setpoint's errors are
+    checked only when it is reachable (`reachable`) in a complete run.
+    """
+    found = [_check("run_complete", result.complete, f"the run stopped: {result.error}")]
+    finite = np.isfinite(result.values)
+    if not np.all(finite):
+        bad = sorted({result.names[j] for j in np.nonzero(~finite)[1]})
+        return found + [
+            _check("non_finite_outputs", np.count_nonzero(~finite), f"non-finite values in {', '.join(bad)}")
+        ]
+    found.append(_check("non_finite_outputs", 0, ""))
     t, h, v = result["time"], result["aircraft.altitude"], result["aircraft.true_airspeed"]
     alpha, mach = result["aircraft.angle_of_attack"], result["aircraft.mach"]
     margin = alpha - np.interp(mach, _MACHS, _STALL_ALPHAS)
-    if margin.max() >= 0.0:
-        i = int(margin.argmax())
-        found.append(f"stall: alpha {math.degrees(alpha[i]):.2f} deg at Mach {mach[i]:.3f}, t = {t[i]:g} s")
+    i = int(margin.argmax())
+    found.append(
+        _check(
+            "alpha_above_max_lift",
+            margin[i],
+            f"stall: alpha {math.degrees(alpha[i]):.2f} deg at Mach {mach[i]:.3f}, t = {t[i]:g} s",
+        )
+    )
     ratio, i = lowest_stall_ratio(result, samples=2000)
-    if ratio < limits.stall_margin - STALL_TOLERANCE:
-        found.append(f"airspeed {v[i]:.1f} m/s = {ratio:.3f} V_s(1 g) at t = {t[i]:g} s, h = {h[i]:.0f} m")
-    if mach.max() > limits.max_operating_mach + MACH_TOLERANCE:
-        i = int(mach.argmax())
-        found.append(f"Mach {mach[i]:.4f} above M_MO at t = {t[i]:g} s")
-    floor = limits.min_altitude - FLOOR_TOLERANCE
-    if h.min() < floor:
-        i = int(h.argmin())
-        found.append(f"altitude {h[i]:.2f} m, below the floor - {FLOOR_TOLERANCE:g} m, at t = {t[i]:g} s")
-    bounds = {
-        "throttle": (0.0, 1.0),
-        "elevator": (limits.elevator_min, limits.elevator_max),
-    }
-    for name, (lo, hi) in bounds.items():
-        for column in (f"aircraft.{name}", f"autopilot.{name}_command"):
-            x = result[column]
-            if x.min() < lo - 1e-12 or x.max() > hi + 1e-12:
-                found.append(f"{column} left [{lo:g}, {hi:g}]: [{x.min():.6g}, {x.max():.6g}]")
+    found.append(
+        _check(
+            "lowest_stall_ratio",
+            ratio,
+            f"airspeed {v[i]:.1f} m/s = {ratio:.3f} V_s(1 g) at t = {t[i]:g} s, h = {h[i]:.0f} m",
+        )
+    )
+    i = int(mach.argmax())
+    found.append(_check("highest_mach", mach[i], f"Mach {mach[i]:.4f} above M_MO at t = {t[i]:g} s"))
+    i = int(h.argmin())
+    found.append(
+        _check(
+            "lowest_altitude",
+            h[i],
+            f"altitude {h[i]:.2f} m, below the floor - {FLOOR_TOLERANCE:g} m, at t = {t[i]:g} s",
+        )
+    )
+    for column, (lo, hi) in _BOUNDS.items():
+        x = result[column]
+        found.append(
+            _check(
+                _bound_rule(column),
+                max(lo - x.min(), x.max() - hi),
+                f"{column} left [{lo:g}, {hi:g}]: [{x.min():.6g}, {x.max():.6g}]",
+            )
+        )
     if result.complete and reachable(case, result):
         altitude, airspeed = _final_setpoints(case, result)
-        dh, dv = abs(h[-1] - altitude), abs(v[-1] - airspeed)
-        if dh > REACH_ALTITUDE or dv > REACH_AIRSPEED:
-            found.append(
-                f"reachable setpoint not reached: altitude {h[-1]:.1f} m for {altitude:.1f} m, "
-                f"airspeed {v[-1]:.2f} m/s for {airspeed:.2f} m/s at t = {t[-1]:g} s"
-            )
+        message = (
+            f"reachable setpoint not reached: altitude {h[-1]:.1f} m for {altitude:.1f} m, "
+            f"airspeed {v[-1]:.2f} m/s for {airspeed:.2f} m/s at t = {t[-1]:g} s"
+        )
+        found.append(_check("final_altitude_error", abs(h[-1] - altitude), message))
+        found.append(_check("final_airspeed_error", abs(v[-1] - airspeed), message))
     return found
+
+
+def violations(case: FlightCase, result: Result) -> list[str]:
+    """What the flight broke ([] if nothing), each with its measured value (one line per broken
+    rule; the final setpoint's altitude and airspeed share one)."""
+    return list(dict.fromkeys(c.message for c in checks(case, result) if not c.passed))

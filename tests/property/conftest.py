@@ -3,17 +3,22 @@
     python -m pytest tests/property                              # short campaign (CI, fixed cases)
     python -m pytest tests/property --hypothesis-profile=long    # long campaign, new random cases
 
+The short profile runs the test's explicit examples only (the same flights in every run: no
+generation, no database); the long one generates and shrinks.
+
 The long campaign prints how many cases it flew and how many passed.
 """
 
 from collections import Counter
 
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 
 _COMMON = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow, HealthCheck.filter_too_much]}
-settings.register_profile("ci", max_examples=8, derandomize=True, print_blob=True, **_COMMON)
-settings.register_profile("long", max_examples=300, print_blob=True, **_COMMON)
+settings.register_profile("ci", phases=[Phase.explicit], database=None, derandomize=True, **_COMMON)
+settings.register_profile(
+    "long", max_examples=300, phases=[p for p in Phase if p is not Phase.explicit], print_blob=True, **_COMMON
+)
 settings.load_profile("ci")
 
 TALLY: Counter = Counter()

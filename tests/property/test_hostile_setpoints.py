@@ -2,6 +2,11 @@
 envelope, from random start points and masses, flown in co-simulation through the runner. Every
 flight keeps the properties of `tecs_cosim.flight_properties`.
 
+The short profile (`ci`, the default) flies the explicit examples only: flights 0 to CI_FLIGHTS - 1
+of the `hostile` campaign kind's seed CI_SEED (`hostile_flights.seeded_case`), the same flights in
+every run, whatever hypothesis' database or the modules loaded before. The long profile draws new
+cases from the same generator through hypothesis.
+
 A failing case is shrunk by hypothesis and written to `new-case.json` in the test session's
 temporary folder (the failure message gives the path; no test writes into the source tree); copy it
 into `regressions/` under a name that says what it found and `test_regression` replays it from
@@ -11,12 +16,15 @@ then on.
 from pathlib import Path
 
 import pytest
-from hypothesis import event, given
+from hypothesis import event, example, given
 from strategies import flight_cases
 
 from tecs_cosim.flight_properties import FlightCase, fly, reachable, violations
+from tecs_cosim.hostile_flights import seeded_case
 
 REGRESSIONS = Path(__file__).parent / "regressions"
+CI_SEED, CI_FLIGHTS = 0, 8
+CI_CASES = [seeded_case(CI_SEED, i) for i in range(CI_FLIGHTS)]
 
 
 @pytest.fixture(scope="session")
@@ -30,6 +38,13 @@ def ssp(fmu_dir) -> Path:
     return fmu_dir / "airspeed-step.ssp"
 
 
+def _with_ci_examples(test):
+    for case in reversed(CI_CASES):  # hypothesis runs explicit examples in decorator order
+        test = example(case=case)(test)
+    return test
+
+
+@_with_ci_examples
 @given(case=flight_cases())
 def test_hostile_setpoints(case, ssp, tally, failed_cases):
     result = fly(case, ssp)

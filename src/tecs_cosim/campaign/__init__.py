@@ -8,6 +8,8 @@ Modules, each importing only those listed before it:
 - `spec`: the campaign file (TOML) and its checks;
 - `cases`: the cases of a campaign and the overrides that fly a scenario at one;
 - `flight`: one case flown on a worker, its row of figures;
+- `hostile`: the kind `hostile`: hostile-setpoint flights from a seed, their file, cases and task,
+  judged by `tecs_cosim.flight_properties`, and the regression case files of the failures;
 - `cluster`: the Dask client;
 - `run`: a campaign run, from the cases not yet in the table to the table;
 - `summary`: counts and worst cases;

@@ -6,10 +6,11 @@ import json
 import sys
 from pathlib import Path
 
+from . import hostile
 from .cases import expand, run_command
-from .run import run_campaign
-from .spec import Campaign, CampaignError
-from .summary import SUMMARY, exceedance, summarize, summary_lines
+from .run import load, run_campaign
+from .spec import CampaignError
+from .summary import SUMMARY, exceedance, hostile_lines, summarize, summarize_hostile, summary_lines
 from .table import TABLE
 
 
@@ -37,10 +38,15 @@ def add_parser(commands) -> None:
 def command(args) -> int:
     """Run the subcommand; the exit status: 0 done, 2 a campaign or option refused, 130 interrupted."""
     try:
-        campaign = Campaign.load(args.file)
+        campaign = load(args.file)
         if args.workers is not None and args.workers < 1:
             raise CampaignError("--workers must be at least 1")
         out = args.out or Path("results") / f"campaign-{campaign.name}"
+        if args.dry_run and campaign.kind == hostile.KIND:
+            cases = hostile.expand(campaign)
+            print(f"{campaign.name}: {len(cases)} hostile flights on {hostile.PACKAGE}")
+            print(f"  {hostile.run_command(cases[0], args.dist, campaign.step)}")
+            return 0
         if args.dry_run:
             cases = expand(campaign)
             print(f"{campaign.name}: {len(cases)} cases x {len(campaign.scenarios)} scenarios")
@@ -59,6 +65,8 @@ def command(args) -> int:
         print(f"ran {run.ran} cases in {run.elapsed:.0f} s ({rate:.1f} cases/min); {run.skipped} already done")
     else:
         print(f"nothing to run: the {run.skipped} cases are in {out / TABLE}")
+    if campaign.kind == hostile.KIND:
+        return _hostile_report(campaign, run, out, args.dist)
     summary = summarize(run)
     (out / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n")
     for line in summary_lines(summary):
@@ -73,6 +81,23 @@ def command(args) -> int:
 
     for path in plot_campaign(run, out):
         print(f"wrote {path}")
+    if run.interrupted:
+        print("interrupted: rerun the same command to resume", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _hostile_report(campaign, run, out: Path, dist: Path) -> int:
+    """Print and write a hostile campaign's tally; write a regression case file per failing case."""
+    summary = summarize_hostile(run)
+    summary["regressions"] = [p.name for p in hostile.write_regressions(run.cases, run.rows, out)]
+    (out / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n")
+    for line in hostile_lines(summary):
+        print(line)
+    if summary["regressions"]:
+        print(f"wrote {len(summary['regressions'])} regression case files into {out / hostile.REGRESSIONS}")
+        first = next(c for c in run.cases if c.id in run.rows and run.rows[c.id].get("passed") != 1)
+        print(f"  alone: {hostile.run_command(first, dist, campaign.step)}")
     if run.interrupted:
         print("interrupted: rerun the same command to resume", file=sys.stderr)
         return 130

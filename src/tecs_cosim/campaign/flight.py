@@ -19,6 +19,7 @@ from .cases import Case, overrides
 from .spec import Campaign
 
 _ONE_CASE_PER_PROCESS = threading.Lock()  # pythonfmu FMUs share the process's interpreter
+ONE_CASE_PER_PROCESS = _ONE_CASE_PER_PROCESS  # taken by every kind's task
 _KEPT: dict[str, tuple[tuple, Instances]] = {}  # .ssp path -> (its file's identity, its FMUs)
 
 

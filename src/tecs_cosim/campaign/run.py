@@ -11,10 +11,12 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import hostile
 from .cases import Case, case_columns, expand
 from .cluster import client
 from .flight import one_line, run_case, tasks
-from .spec import TRIM_AXES, Campaign, CampaignError
+from .hostile import HostileCampaign
+from .spec import TRIM_AXES, Campaign, CampaignError, read
 from .table import TABLE, ResultTable, column_rank
 
 META = "campaign.json"
@@ -28,7 +30,7 @@ class CampaignRun:
     ----------
     name : str
         The campaign's name.
-    cases : list of Case
+    cases : list of Case or HostileCase
         Every case of the campaign.
     rows : dict
         case_id -> row, for this campaign's cases recorded so far.
@@ -49,7 +51,7 @@ class CampaignRun:
     """
 
     name: str
-    cases: list[Case]
+    cases: list[Case] | list[hostile.HostileCase]
     rows: dict[str, dict]
     limits: dict
     ran: int
@@ -58,6 +60,37 @@ class CampaignRun:
     startup: float
     out: Path
     interrupted: bool = False
+
+
+def load(path: Path) -> Campaign | HostileCampaign:
+    """Read and check a campaign file of either kind (its `kind`: ``"envelope"``, the default, or
+    ``"hostile"``); its name defaults to the file's stem. Raises CampaignError naming the file."""
+    path = Path(path)
+    data = read(path)
+    if data.get("kind", "envelope") == hostile.KIND:
+        return HostileCampaign.from_dict(data, default_name=path.stem)
+    return Campaign.from_dict(data, default_name=path.stem)
+
+
+def _plan(campaign: Campaign | HostileCampaign, dist: Path) -> tuple:
+    """(cases, the tasks of some cases, the workers' function, a case's columns, the header's
+    order) of a campaign of either kind."""
+    packages = check_names(campaign, dist)
+    if isinstance(campaign, HostileCampaign):
+        return (
+            hostile.expand(campaign),
+            lambda todo: hostile.tasks(campaign, packages, todo),
+            hostile.run_flight,
+            hostile.case_columns,
+            hostile.column_rank,
+        )
+    return (
+        expand(campaign),
+        lambda todo: tasks(campaign, packages, todo),
+        run_case,
+        case_columns,
+        column_rank(campaign.scenarios),
+    )
 
 
 def check_names(campaign: Campaign, dist: Path) -> dict[str, Path]:
@@ -89,20 +122,20 @@ def check_names(campaign: Campaign, dist: Path) -> dict[str, Path]:
 
 
 def run_campaign(
-    campaign: Campaign,
+    campaign: Campaign | HostileCampaign,
     dist: Path,
     out: Path,
     workers: int | None = None,
     scheduler: str | None = None,
     retry_failed: bool = False,
     progress: bool = True,
-    case_function=run_case,
+    case_function=None,
 ) -> CampaignRun:
     """Run the campaign's cases not yet in `<out>/cases.csv` and append each as it finishes.
 
     Parameters
     ----------
-    campaign : Campaign
+    campaign : Campaign or HostileCampaign
         What to run.
     dist : Path
         The folder of the scenarios' .ssp files.
@@ -114,17 +147,18 @@ def run_campaign(
         Run the cases recorded as failed again.
     progress : bool
         Show a progress bar.
-    case_function : callable
-        What the workers call per task (`flight.run_case`; a test substitutes one).
+    case_function : callable, optional
+        What the workers call per task (default: the kind's, `flight.run_case` or
+        `hostile.run_flight`; a test substitutes one).
     """
     from dask.distributed import as_completed
     from tqdm import tqdm
 
-    packages = check_names(campaign, dist)
-    cases = expand(campaign)
+    cases, make_tasks, kind_function, columns, rank = _plan(campaign, dist)
+    case_function = case_function or kind_function
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    table = ResultTable(out / TABLE, column_rank(campaign.scenarios))
+    table = ResultTable(out / TABLE, rank)
     meta_path = out / META
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     limits = dict(meta.get("limits", {}))
@@ -147,7 +181,7 @@ def run_campaign(
             t0 = time.perf_counter()
             futures = {}
             try:
-                for case, task in zip(todo, tasks(campaign, packages, todo)):
+                for case, task in zip(todo, make_tasks(todo)):
                     key = f"case-{case.id}-{os.urandom(3).hex()}"
                     futures[dask_client.submit(case_function, task, key=key, pure=False)] = case
                 for future in as_completed(futures):
@@ -158,7 +192,7 @@ def run_campaign(
                         message = one_line(f"{type(error).__name__}: {error}")
                         outcome = {"row": {"status": "failed", "passed": 0, "error": message}, "limits": {}}
                     future.release()
-                    row = case_columns(case) | outcome["row"]
+                    row = columns(case) | outcome["row"]
                     table.append(row)
                     if outcome["limits"].keys() - limits.keys():
                         limits |= outcome["limits"]

@@ -17,7 +17,18 @@ SPEED_AXES = ("airspeed", "mach")
 SPEED_BOUNDS = ("v_min", "v_mo")
 DEFAULT_LOWEST_ALTITUDE = 100.0  # [m] the scenarios' "sea level"
 DEFAULT_STEP = 0.02  # [s]
-_TOP_KEYS = {"name", "description", "scenarios", "stop_time", "step", "lowest_altitude", "grid", "random", "set"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "kind",
+    "scenarios",
+    "stop_time",
+    "step",
+    "lowest_altitude",
+    "grid",
+    "random",
+    "set",
+}
 # any values for "v_min", "v_mo" and the speed of sound: whether an axis's values parse does not
 # depend on them
 _PROBE_BOUNDS = {"v_min": 1.0, "v_mo": 2.0, "sound_speed": 1.0}
@@ -71,6 +82,7 @@ class Campaign:
     lowest_altitude: float = DEFAULT_LOWEST_ALTITUDE
     description: str = ""
     source: dict = field(default_factory=dict)
+    kind = "envelope"  # the other kind, "hostile", is campaign.hostile's
 
     @classmethod
     def load(cls, path: Path) -> Campaign:
@@ -79,15 +91,7 @@ class Campaign:
         Raises CampaignError naming the file for a file that cannot be read or parsed.
         """
         path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as error:
-            raise CampaignError(f"{path}: {error.strerror or error}") from error
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            raise CampaignError(f"{path}: {error}") from error
-        return cls.from_dict(data, default_name=path.stem)
+        return cls.from_dict(read(path), default_name=path.stem)
 
     @classmethod
     def from_dict(cls, data: dict, default_name: str = "campaign") -> Campaign:
@@ -98,6 +102,8 @@ class Campaign:
         unknown = set(data) - _TOP_KEYS
         if unknown:
             raise CampaignError(f"unknown keys {sorted(unknown)}; a campaign has {sorted(_TOP_KEYS)}")
+        if data.get("kind", "envelope") != "envelope":
+            raise CampaignError(f"kind {data['kind']!r}: this reads envelope campaigns (kinds: envelope, hostile)")
         scenarios = data.get("scenarios")
         if isinstance(scenarios, str):
             scenarios = [scenarios]
@@ -161,6 +167,21 @@ class Campaign:
     def flown_altitude(self, altitude: float) -> float:
         """The altitude a case is flown at [m]: `altitude` [m], raised to `lowest_altitude`."""
         return max(float(altitude), self.lowest_altitude)
+
+
+def read(path: Path) -> dict:
+    """The content of a campaign file (TOML) of any kind.
+
+    Raises CampaignError naming the file for a file that cannot be read or parsed.
+    """
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise CampaignError(f"{path}: {error.strerror or error}") from error
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise CampaignError(f"{path}: {error}") from error
 
 
 def _positive(data: dict, key: str, default):

@@ -41,11 +41,11 @@ def exceedance(value: float, limit: dict) -> float:
     value : float
         The figure, in its limit's unit.
     limit : dict
-        ``{"limit", "comparison"}``: the bound and ``"<="`` or ``">="``.
+        ``{"limit", "comparison"}``: the bound and ``"<="`` (or ``"<"``) or ``">="``.
     """
     if not math.isfinite(value):
         return math.inf
-    if limit["comparison"] == "<=":
+    if limit["comparison"] in ("<=", "<"):
         return value / limit["limit"] if limit["limit"] else value
     return limit["limit"] / value if value else math.inf
 
@@ -57,17 +57,20 @@ def _failure_kind(message: str) -> str:
     return re.sub(r"-?\d+(\.\d+)?(e-?\d+)?", "#", first).strip()
 
 
-def summarize(run) -> dict:
-    """Counts, pass rates and the worst case of every requirement figure of a `CampaignRun`."""
-    rows = list(run.rows.values())
-    ok = [r for r in rows if r.get("status") == "ok"]
-    failed = [r for r in rows if r.get("status") != "ok"]
-    kinds: dict[str, int] = {}
-    for r in failed:
-        kind = _failure_kind(str(r.get("error", "")))
-        kinds[kind] = kinds.get(kind, 0) + 1
+def figure_summary(rows: list[dict], limits, at=where) -> dict:
+    """Per figure column: its limit, how many rows have it and pass it, the worst value and its case.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The table's rows.
+    limits : iterable
+        (column, ``{"name", "limit", "comparison", "unit"}``) pairs, in the order wanted.
+    at : callable
+        Row -> the case in words.
+    """
     figures = {}
-    for column, limit in sorted(run.limits.items()):
+    for column, limit in limits:
         measured = [r for r in rows if r.get(column) is not None]
         if not measured:
             continue
@@ -79,8 +82,81 @@ def summarize(run) -> dict:
             "passed": sum(int(r.get(f"{column}.passed", 0)) for r in measured),
             "worst": worst[column] if math.isfinite(worst[column]) else None,  # None: never (settled)
             "worst_case": worst["case_id"],
-            "worst_at": where(worst),
+            "worst_at": at(worst),
         }
+    return figures
+
+
+def flight_where(row: dict) -> str:
+    """A hostile flight in words: its number, kind, start point and parameter axes."""
+    axes = [k for k in row if "." in k and not k.endswith(".passed")]
+    parts = [f"flight {row.get('flight')} of seed {row.get('seed')} ({row.get('kind', '')})"]
+    if "altitude" in row:
+        parts.append(f"from {row['altitude']:.0f} m, {row['airspeed']:.1f} m/s, {row['mass']:.0f} kg")
+    parts += [f"{k} = {row[k]}" for k in axes]
+    return ", ".join(parts)
+
+
+def summarize_hostile(run) -> dict:
+    """The tally of a hostile campaign's `CampaignRun`: flights flown and passed (per kind and per
+    parameter combination), the broken rules, and per rule how many flights it judged, how many
+    kept it and the worst figure with its flight."""
+    rows = list(run.rows.values())
+    ok = [r for r in rows if r.get("status") == "ok"]
+    kinds: dict[str, dict] = {}
+    for r in ok:
+        tally = kinds.setdefault(str(r.get("kind")), {"flown": 0, "passed": 0, "reach_checked": 0})
+        tally["flown"] += 1
+        tally["passed"] += int(r.get("passed", 0))
+        tally["reach_checked"] += int(r.get("reach_checked", 0))
+    broken: dict[str, int] = {}
+    for column in run.limits:
+        n = sum(1 for r in ok if r.get(f"{column}.passed") == 0)
+        if n:
+            broken[column] = n
+    return {
+        "campaign": run.name,
+        "cases": len(run.cases),
+        "recorded": len(rows),
+        "flown": len(ok),
+        "failed_to_fly": len(rows) - len(ok),
+        "failures": {r["case_id"]: r.get("error", "") for r in rows if r.get("status") != "ok"},
+        "passed": sum(int(r.get("passed", 0)) for r in ok),
+        "kinds": kinds,
+        "broken_rules": broken,
+        "rules": figure_summary(rows, run.limits.items(), flight_where),
+        "flight_wall_time_mean": float(np.mean([r["wall_time"] for r in rows if "wall_time" in r])) if rows else None,
+    }
+
+
+def hostile_lines(summary: dict) -> list[str]:
+    """A hostile campaign's summary as the command prints it."""
+    lines = [
+        f"{summary['recorded']} of {summary['cases']} flights recorded: {summary['flown']} flown, "
+        f"{summary['passed']} kept every rule, {summary['failed_to_fly']} could not be flown"
+    ]
+    for kind, t in summary["kinds"].items():
+        lines.append(f"  {kind}: {t['flown']} flown, {t['passed']} passed, {t['reach_checked']} reach checked")
+    for case_id, message in summary["failures"].items():
+        lines.append(f"  not flown {case_id}: {message}")
+    for rule, n in summary["broken_rules"].items():
+        lines.append(f"  broken {n:4d} x {rule}")
+    for rule, f in summary["rules"].items():
+        worst = "none" if f["worst"] is None else format(f["worst"], ".6g")
+        lines.append(f"{rule}: {f['passed']} of {f['cases']} keep it ({f['limit']}); worst {worst} at {f['worst_at']}")
+    return lines
+
+
+def summarize(run) -> dict:
+    """Counts, pass rates and the worst case of every requirement figure of a `CampaignRun`."""
+    rows = list(run.rows.values())
+    ok = [r for r in rows if r.get("status") == "ok"]
+    failed = [r for r in rows if r.get("status") != "ok"]
+    kinds: dict[str, int] = {}
+    for r in failed:
+        kind = _failure_kind(str(r.get("error", "")))
+        kinds[kind] = kinds.get(kind, 0) + 1
+    figures = figure_summary(rows, sorted(run.limits.items()))
     summary = {
         "campaign": run.name,
         "cases": len(run.cases),
