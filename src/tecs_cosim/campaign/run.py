@@ -183,7 +183,7 @@ def run_campaign(
             try:
                 for case, task in zip(todo, make_tasks(todo)):
                     key = f"case-{case.id}-{os.urandom(3).hex()}"
-                    futures[dask_client.submit(case_function, task, key=key, pure=False)] = case
+                    futures[dask_client.submit(case_function, task, key=key, pure=False, priority=-case.index)] = case
                 for future in as_completed(futures):
                     case = futures.pop(future)
                     try:
