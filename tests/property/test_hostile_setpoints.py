@@ -16,7 +16,7 @@ then on.
 from pathlib import Path
 
 import pytest
-from hypothesis import event, example, given
+from hypothesis import Phase, event, example, given, settings
 from strategies import flight_cases
 
 from tecs_cosim.flight_properties import FlightCase, fly, reachable, violations
@@ -61,6 +61,13 @@ def test_hostile_setpoints(case, ssp, tally, failed_cases):
     else:
         tally["passed"] += 1
     assert not problems, "\n".join(problems) + f"\n{case.to_json()}\n(saved in {saved})"
+
+
+def test_the_short_profile_flies_the_explicit_examples_only():
+    """Nothing generated, nothing replayed from a database: CI flies CI_CASES, every run."""
+    ci = settings.get_profile("ci")
+    assert tuple(ci.phases) == (Phase.explicit,) and ci.database is None
+    assert [c.to_json() for c in CI_CASES] == [seeded_case(CI_SEED, i).to_json() for i in range(CI_FLIGHTS)]
 
 
 @pytest.mark.parametrize("path", sorted(REGRESSIONS.glob("*.json")), ids=lambda p: p.stem)
