@@ -228,8 +228,11 @@ def _write_meta(path: Path, campaign: Campaign, limits: dict) -> None:
         "trim_throttle": "1",
         "wall_time": "s",
     }
-    columns |= {f"{s}.priority_time": "s" for s in campaign.scenarios}
-    columns |= {f"{s}.wall_time": "s" for s in campaign.scenarios}
+    if isinstance(campaign, HostileCampaign):  # no scenario columns; a flight's length instead
+        columns["stop_time"] = "s"
+    else:
+        columns |= {f"{s}.priority_time": "s" for s in campaign.scenarios}
+        columns |= {f"{s}.wall_time": "s" for s in campaign.scenarios}
     columns |= {k: v["unit"] for k, v in limits.items()}
     meta = {"name": campaign.name, "definition": campaign.source, "units": columns, "limits": limits}
     path.write_text(json.dumps(meta, indent=1, default=repr) + "\n")
