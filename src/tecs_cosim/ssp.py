@@ -163,6 +163,8 @@ def parameter_values(name: str, model: str, values: dict) -> ET.Element:
         p = ET.SubElement(parameters, _q("ssv", "Parameter"), name=variable)
         if v.type == "Boolean":
             ET.SubElement(p, _q("ssv", "Boolean"), value=str(bool(value)).lower())
+        elif v.type == "Integer":
+            ET.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
         elif v.type == "String":
             ET.SubElement(p, _q("ssv", "String"), value=str(value))
         else:

@@ -268,6 +268,8 @@ def _other_valid_value(v) -> float | bool | str:
     if v.type == "String":
         return "737"  # the only String parameter: JSBSimAircraft's aircraft
     low, high = v.valid
+    if v.type == "Integer":
+        return low if v.start != low else high
     return 0.5 * (v.start + (high if v.start < high else low))
 
 
@@ -281,7 +283,7 @@ def test_fixed_parameter_set_after_initialization_is_ignored_with_an_error(make,
     v = _variable(model, name)
     subject, reference = make(model), make(model)
     _run(subject, model, 2)
-    kind = v.type if v.type in ("Boolean", "String") else "Real"
+    kind = v.type if v.type in ("Boolean", "String", "Integer") else "Real"
     before = getattr(subject.slave, f"get{kind}")([subject.vr[name]])
     other = _other_valid_value(v)
     assert status(subject.slave, f"set{kind}", [subject.vr[name]], [other]) == "OK"
