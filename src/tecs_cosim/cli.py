@@ -58,6 +58,73 @@ def _add_set_option(parser: argparse.ArgumentParser, metavar: str, help_text: st
     )
 
 
+def _parse_trim(text: str) -> dict[str, float]:
+    """altitude=..,airspeed=..,mass=.. (any of them) for --trim: [m], true airspeed [m/s], [kg]."""
+    from .variant import TRIM_KEYS
+
+    trim = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or key not in TRIM_KEYS:
+            raise argparse.ArgumentTypeError(
+                f"{item.strip()!r}: a trim point is {'=..,'.join(TRIM_KEYS)}=.. (any of them: [m], [m/s], [kg])"
+            )
+        try:
+            number = float(value)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(f"{item.strip()!r}: value is not a number") from error
+        if not math.isfinite(number) or number < 0:
+            raise argparse.ArgumentTypeError(f"{item.strip()!r}: value is not a finite number >= 0")
+        trim[key] = number
+    return trim
+
+
+def _parse_replace(text: str) -> tuple[str, Path]:
+    """COMPONENT=FMU for --replace."""
+    component, sep, path = text.partition("=")
+    if not sep or not component.strip() or not path.strip():
+        raise argparse.ArgumentTypeError(f"expected COMPONENT=FMU, got {text!r}")
+    return component.strip(), Path(path.strip())
+
+
+def _add_variant_options(parser: argparse.ArgumentParser) -> None:
+    """--replace and --trim, the options that make a variant of a package (run, write-ssp)."""
+    parser.add_argument(
+        "--replace",
+        type=_parse_replace,
+        action="append",
+        metavar="COMPONENT=FMU",
+        help="an FMU file that takes a component's place, its variables wired by name, e.g. "
+        "--replace aircraft=dist/JSBSimAircraft.fmu (repeatable)",
+    )
+    parser.add_argument(
+        "--trim",
+        type=_parse_trim,
+        metavar="altitude=..,airspeed=..,mass=..",
+        help="fly from another trim point (any of altitude [m], true airspeed [m/s], mass [kg]); the "
+        "setpoints move with it",
+    )
+    parser.add_argument(
+        "--set-string",
+        type=_parse_value,
+        action="append",
+        metavar="COMPONENT.VARIABLE=TEXT",
+        help="set a String parameter, e.g. --set-string aircraft.aircraft=A320 (repeatable)",
+    )
+
+
+def _variant(ssp: Path, dest: Path, args: argparse.Namespace, values: dict | None = None) -> Path:
+    """Write the variant of a package that --replace, --trim (and `values`) ask for; UsageError
+    naming the option for what cannot be varied."""
+    from .variant import VariantError, write_variant
+
+    try:
+        return write_variant(ssp, dest, dict(args.replace or []), args.trim or {}, values)
+    except VariantError as error:
+        raise UsageError(f"--{error}") from error
+
+
 def writable_folder(folder: Path, option: str = "--out") -> None:
     """Create an output folder if need be and make sure a file can be written in it, before any
     simulation; UsageError naming the folder (given with `option`) otherwise."""
@@ -329,7 +396,7 @@ def _simulate(name: str, ssp: Path, args, files):
     from .runner import Runner
     from .scenarios import SCENARIOS
 
-    runner = Runner(ssp, dict(args.set or []))
+    runner = Runner(ssp, dict(args.set or []) | dict(args.set_string or []))
     scenario = SCENARIOS.get(runner.package.requirements)
     stop_time = args.stop_time if args.stop_time is not None else runner.package.stop_time
     total = int(stop_time / args.step) if args.step > 0 and math.isfinite(stop_time / args.step) else 0
@@ -431,6 +498,8 @@ def run(args: argparse.Namespace) -> int:
     writable_folder(args.out)
     for name, _ in targets:
         writable_files(*RunFiles(args.out, name).all)
+    if args.replace or args.trim:  # each package varied, written beside its results and flown from there
+        targets = [(name, _variant(ssp, args.out / f"{name}.ssp", args)) for name, ssp in targets]
     code = 0
     rows = []
     wrote = False
@@ -462,9 +531,22 @@ def list_scenarios(args: argparse.Namespace) -> int:
 
 
 def write_ssp(args: argparse.Namespace) -> int:
-    """Regenerate the SSD and the scenarios' parameter sets (`ssp/` of the repository)."""
+    """Regenerate the SSD and the scenarios' parameter sets (`ssp/` of the repository); with a
+    scenario or package, write its variant (--replace, --trim, --set) instead."""
     from .ssp import write_ssp_sources
 
+    if args.target is not None:
+        name, ssp = _target(args.target, args.dist)
+        dest = args.out if args.out is not None else Path(f"{name}.ssp")
+        if dest.suffix != ".ssp":
+            raise UsageError(f"--out {dest}: with a scenario, --out is the package written (NAME.ssp)")
+        writable_folder(dest.parent)
+        writable_files(dest)
+        values = dict(args.set or []) | dict(args.set_string or [])
+        print(f"wrote {_variant(ssp, dest, args, values)}")
+        return 0
+    if args.replace or args.trim or args.set or args.set_string:
+        raise UsageError("--replace, --trim, --set and --set-string vary a package: name a scenario or an .ssp")
     for path in write_ssp_sources(_design_out(args, SSP_IN_CHECKOUT)):
         print(f"wrote {path}")
     return 0
@@ -589,6 +671,7 @@ def build_parser() -> argparse.ArgumentParser:
         "COMPONENT.VARIABLE=VALUE",
         "override a parameter after the SSD's bindings, e.g. --set autopilot.k_h=0.02",
     )
+    _add_variant_options(run_p)
     run_p.set_defaults(func=run)
 
     list_p = commands.add_parser("list", help="list the scenarios", description="List the scenarios.")
@@ -596,10 +679,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     ssp_p = commands.add_parser(
         "write-ssp",
-        help="regenerate ssp/SystemStructure.ssd and ssp/<scenario>.ssv from the contract and the scenarios",
-        description="Regenerate the committed SSP sources (the build packs the same, generated anew).",
+        help="regenerate ssp/SystemStructure.ssd and ssp/<scenario>.ssv; or write a package varied",
+        description="Without a scenario: regenerate the committed SSP sources (the build packs the same, "
+        "generated anew). With a scenario or an .ssp: write its package with components replaced "
+        "(--replace), moved to another trim point (--trim) and parameters set (--set, --set-string), "
+        "to --out (default: <scenario>.ssp here); `tecs-cosim run` flies it and judges it by the "
+        "scenario's requirements.",
     )
-    ssp_p.add_argument("--out", type=Path, help=_design_out_help(SSP_IN_CHECKOUT, "folder"))
+    ssp_p.add_argument("target", nargs="?", help="scenario name or .ssp file to vary")
+    ssp_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    ssp_p.add_argument(
+        "--out", type=Path, help=_design_out_help(SSP_IN_CHECKOUT, "folder") + "; with a scenario, the .ssp written"
+    )
+    _add_set_option(ssp_p, "COMPONENT.VARIABLE=VALUE", "set a parameter in the package's parameter sets")
+    _add_variant_options(ssp_p)
     ssp_p.set_defaults(func=write_ssp)
 
     build_p = commands.add_parser(

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,10 +17,9 @@ from citation_plant.performance import stall_speed
 from tecs_autopilot import Limits
 
 from ..scenarios import SCENARIOS
+from ..variant import TRIM_KEYS, moved_to_trim
 from .spec import SPEED_AXES, TRIM_AXES, Campaign, axis_values, draw
 from .table import text
-
-_SETPOINT = re.compile(r"setpoints\.(altitude|airspeed)_(initial|value_\d+)")
 
 
 @dataclass(frozen=True)
@@ -129,23 +127,10 @@ def _case(campaign: Campaign, index: int, values: dict) -> Case:
 
 def overrides(campaign: Campaign, case: Case, scenario: str) -> dict:
     """The parameter overrides ("component.variable" -> value) that fly one scenario at one case:
-    the trim moved, the setpoints with it, then the parameter axes and the file's [set]."""
-    base = SCENARIOS[scenario].parameters
-    out: dict = {}
-    shifts = {}
-    for axis, plant, channel in (
-        ("altitude", "aircraft.initial_altitude", "altitude"),
-        ("airspeed", "aircraft.initial_airspeed", "airspeed"),
-    ):
-        if axis in case.values:
-            out[plant] = case.values[axis]
-            shifts[channel] = case.values[axis] - base[plant]
-    if "mass" in case.values:
-        out["aircraft.initial_mass"] = case.values["mass"]
-    for name, value in base.items():
-        match = _SETPOINT.fullmatch(name)
-        if match and match[1] in shifts:
-            out[name] = value + shifts[match[1]]
+    the trim moved, the setpoints with it (`variant.moved_to_trim`), then the parameter axes and
+    the file's [set]."""
+    trim = {axis: case.values[axis] for axis in TRIM_KEYS if axis in case.values}
+    out = moved_to_trim(SCENARIOS[scenario].parameters, trim)
     out |= campaign.fixed
     out |= {k: v for k, v in case.values.items() if k not in TRIM_AXES}
     return out
