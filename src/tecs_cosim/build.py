@@ -267,4 +267,15 @@ def build_all(dest: Path) -> list[Path]:
     from .ssp import pack
 
     fmus = [build_fmu(source, dest) for source in SOURCES]
-    return fmus + [pack(name, dest, dest) for name in SCENARIOS]
+    profiles = sorted({s.profile for s in SCENARIOS.values() if s.profile is not None})
+    with tempfile.TemporaryDirectory() as folder:  # the autopilots built with a profile live in their packages
+        autopilots = {}
+        for name in profiles:
+            (Path(folder) / name).mkdir()
+            autopilots[name] = build_autopilot(profile_path(name), Path(folder) / name)
+        return fmus + [pack(name, dest, dest, autopilots) for name in SCENARIOS]
+
+
+def profile_path(name: str) -> Path:
+    """The committed aircraft profile `name` (`fmus/tecs_controller/profiles/<name>.json`)."""
+    return fmu_sources() / "tecs_controller" / "profiles" / f"{name}.json"

@@ -512,11 +512,13 @@ def run(args: argparse.Namespace) -> int:
             break
     if rows:
         width = max(len(r.name) for _, r in rows)
-        print(f"{'scenario':<14} {'requirement':<{width}} {'measured':>12} {'limit':>12}  result")
+        named = max(14, *(len(name) for name, _ in rows))
+        print(f"{'scenario':<{named}} {'requirement':<{width}} {'measured':>12} {'limit':>12}  result")
         for name, r in rows:
             value = f"{r.value:.4g}" if math.isfinite(r.value) else "never"
             limit = f"{r.comparison} {r.limit:.4g}"
-            print(f"{name:<14} {r.name:<{width}} {value:>8} {r.unit:<3} {limit:>12}  {'pass' if r.passed else 'FAIL'}")
+            verdict = "pass" if r.passed else "FAIL"
+            print(f"{name:<{named}} {r.name:<{width}} {value:>8} {r.unit:<3} {limit:>12}  {verdict}")
     if wrote:
         print(f"results in {args.out}/")
     return code

@@ -74,6 +74,8 @@ class Scenario:
     figure: str  # which of the paper's figures the plot reproduces
     plot: Callable  # (Result, Path, title) -> None
     figures: Callable = _no_figures  # (Result) -> dict
+    plant: str = "Aircraft3DoF"  # the plant FMU's model (a model of contract.FMUS)
+    profile: str | None = None  # the aircraft profile the autopilot is built with (None: the default FMU's)
 
     @property
     def title(self) -> str:
@@ -254,6 +256,44 @@ def _resilience_parameters() -> dict:
     return parameters
 
 
+# The JSBSim jets' reference points: 7000 m, the mass their aircraft profile was designed at and a
+# cruise speed of the type there: aircraft -> (true airspeed [m/s], mass [kg]).
+JET_ALTITUDE = 7000.0  # [m]
+JET_REFERENCES = {"global5000": (200.0, 32000.0), "737": (210.0, 48000.0)}
+
+
+def _jet_steps(jet: str) -> tuple[Scenario, ...]:
+    """The paper's two tuning steps flown by JSBSimAircraft as `jet` at its reference point, with
+    an autopilot built from the jet's own aircraft profile; judged by the paper's requirements."""
+    airspeed, mass = JET_REFERENCES[jet]
+    where = f"at {JET_ALTITUDE:.0f} m / {airspeed:g} m/s, {mass / 1000:g} t, its own profile"
+    trim = _trim_point(JET_ALTITUDE, airspeed, mass) | {"aircraft.aircraft": jet}
+    return (
+        Scenario(
+            f"{jet}-airspeed-step",
+            f"JSBSim {jet}: +2 m/s airspeed step {where} (the paper's Fig. 4 case, left)",
+            300.0,
+            trim | _step("airspeed", 1, STEP_TIME, airspeed + 2.0),
+            _step_requirements("airspeed", "altitude", 2.0, 1.6, "m"),
+            "Fig. 4",
+            _plot_step,
+            plant="JSBSimAircraft",
+            profile=jet,
+        ),
+        Scenario(
+            f"{jet}-altitude-step",
+            f"JSBSim {jet}: +10 m altitude step {where} (the paper's Fig. 4 case, right)",
+            300.0,
+            trim | _step("altitude", 1, STEP_TIME, JET_ALTITUDE + 10.0),
+            _step_requirements("altitude", "airspeed", 10.0, 0.2, "m/s"),
+            "Fig. 4",
+            _plot_step,
+            plant="JSBSimAircraft",
+            profile=jet,
+        ),
+    )
+
+
 @functools.cache
 def _scenarios() -> dict[str, Scenario]:
     """The scenarios by name, made on first use: max-climb's start reads the climb table and trims
@@ -296,6 +336,7 @@ def _scenarios() -> dict[str, Scenario]:
             "Fig. 7",
             _plot_resilience,
         ),
+        *(step for jet in JET_REFERENCES for step in _jet_steps(jet)),
     )
     return {s.name: s for s in made}
 

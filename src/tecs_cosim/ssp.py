@@ -31,6 +31,16 @@ from .package import REQUIREMENTS_NS, REQUIREMENTS_TYPE
 from .scenarios import SCENARIOS
 
 COMPONENTS = (("setpoints", "SetpointSchedule"), ("autopilot", "TecsController"), ("aircraft", "Aircraft3DoF"))
+
+
+def components(scenario: str | None = None) -> tuple[tuple[str, str], ...]:
+    """(component, model) in stepping order; a scenario names its own plant model."""
+    if scenario is None:
+        return COMPONENTS
+    plant = SCENARIOS[scenario].plant
+    return tuple((c, plant if c == "aircraft" else model) for c, model in COMPONENTS)
+
+
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -47,15 +57,15 @@ def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
 
 
-def connections() -> list[tuple[str, str, str, str]]:
+def connections(scenario: str | None = None) -> list[tuple[str, str, str, str]]:
     """(start component, output, end component, input) for every input of every component."""
     outputs = {}
-    for component, model in COMPONENTS:
+    for component, model in components(scenario):
         for v in FMUS[model]:
             if v.causality == "output":
                 outputs.setdefault(v.name, []).append(component)
     found = []
-    for component, model in COMPONENTS:
+    for component, model in components(scenario):
         for v in FMUS[model]:
             if v.causality != "input":
                 continue
@@ -92,7 +102,7 @@ def system_structure(scenario: str | None = None) -> ET.Element:
     )
     elements = ET.SubElement(system, _q("ssd", "Elements"))
     used_units: set[str] = set()
-    for component, model in COMPONENTS:
+    for component, model in components(scenario):
         element = ET.SubElement(
             elements,
             _q("ssd", "Component"),
@@ -115,7 +125,7 @@ def system_structure(scenario: str | None = None) -> ET.Element:
             else:
                 ET.SubElement(connector, _q("ssc", v.type))
     wiring = ET.SubElement(system, _q("ssd", "Connections"))
-    for start, output, end, input_ in connections():
+    for start, output, end, input_ in connections(scenario):
         ET.SubElement(
             wiring,
             _q("ssd", "Connection"),
@@ -148,7 +158,7 @@ def _add_experiment(root: ET.Element, scenario: str | None) -> None:
 
 def parameter_set(scenario: str, component: str) -> ET.Element:
     """A scenario's parameter values for one component, by bare variable name, with units."""
-    return parameter_values(scenario, dict(COMPONENTS)[component], scenario_parameters(scenario, component))
+    return parameter_values(scenario, dict(components(scenario))[component], scenario_parameters(scenario, component))
 
 
 def parameter_values(name: str, model: str, values: dict) -> ET.Element:
@@ -190,6 +200,8 @@ def source_files() -> dict[str, str]:
     """Every committed SSP source: relative path under ssp/ -> text."""
     files = {"SystemStructure.ssd": to_text(system_structure())}
     for name in SCENARIOS:
+        if components(name) != COMPONENTS:  # another plant: its own system structure, bindings included
+            files[f"{name}/SystemStructure.ssd"] = to_text(system_structure(name))
         for component, text in parameter_sets(name).items():
             files[f"{name}/{component}.ssv"] = text
     return files
@@ -207,13 +219,30 @@ def write_ssp_sources(folder: Path) -> list[Path]:
     return written
 
 
-def pack(scenario: str, fmu_dir: Path, dest: Path) -> Path:
-    """dist/<scenario>.ssp: the SSD binding the scenario's .ssv files, those and the three FMUs."""
+def pack(scenario: str, fmu_dir: Path, dest: Path, autopilots: dict[str, Path] | None = None) -> Path:
+    """dist/<scenario>.ssp: the SSD binding the scenario's .ssv files, those and the three FMUs.
+
+    Parameters
+    ----------
+    scenario : str
+        A name of `scenarios.SCENARIOS`.
+    fmu_dir : Path
+        Where the FMUs are, `<model>.fmu`.
+    dest : Path
+        The folder written into.
+    autopilots : dict, optional
+        Aircraft profile name -> TecsController FMU built with it (`build.build_autopilot`), for a
+        scenario whose autopilot flies with its own profile.
+    """
     path = dest / f"{scenario}.ssp"
+    profile = SCENARIOS[scenario].profile
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", to_text(system_structure(scenario)))
         for component, text in parameter_sets(scenario).items():
             z.writestr(f"resources/{scenario}/{component}.ssv", text)
-        for _, model in COMPONENTS:
-            z.write(fmu_dir / f"{model}.fmu", f"resources/{model}.fmu")
+        for component, model in components(scenario):
+            fmu = fmu_dir / f"{model}.fmu"
+            if component == "autopilot" and profile is not None:
+                fmu = (autopilots or {})[profile]
+            z.write(fmu, f"resources/{model}.fmu")
     return path

@@ -24,7 +24,7 @@ def test_committed_ssp_sources_are_current():
 def test_package_validates_and_binds_its_parameter_sets(fmu_dir, name):
     package = fmu_dir / f"{name}.ssp"
     ssd = read_ssd(str(package), validate=True)  # the SSP 1.0 schema fmpy ships
-    assert [e.name for e in ssd.system.elements] == [c for c, _ in ssp.COMPONENTS]
+    assert [e.name for e in ssd.system.elements] == [c for c, _ in ssp.components(name)]
     assert ssd.system.connectors == [], "no system-level connectors (libcosim and Ecos refuse them)"
     bound = {}
     for element in ssd.system.elements:
@@ -35,7 +35,7 @@ def test_package_validates_and_binds_its_parameter_sets(fmu_dir, name):
     assert set(bound) == set(SCENARIOS[name].parameters)
     with zipfile.ZipFile(package) as z:
         names = set(z.namelist())
-    assert {f"resources/{model}.fmu" for _, model in ssp.COMPONENTS} <= names
+    assert {f"resources/{model}.fmu" for _, model in ssp.components(name)} <= names
 
 
 def test_every_input_is_wired_to_an_output_of_the_same_unit():

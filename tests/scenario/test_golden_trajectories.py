@@ -42,8 +42,9 @@ def test_references_hold_every_signal_sampled_over_the_whole_run():
         assert t[-1] == pytest.approx(scenario.stop_time, abs=1e-9)
         assert max(abs(t[1:] - t[:-1] - interval)) < 1e-9, f"{path}: not sampled every {interval} s"
         total += path.stat().st_size
-    # the budget: a few hundred kB for the four (measured 232 kB: 201 rows, 19 signals each)
-    assert total <= 300_000
+    # the budget: half a megabyte for the eight (measured 449 kB: 201 rows, 19 signals each; the
+    # Citation's four 232 kB)
+    assert total <= 500_000
 
 
 def _ulp_noise(function, rng):

@@ -4,7 +4,7 @@ options: a scenario flown with blocks swapped at another trim point, its setpoin
 The swap that matters: JSBSimAircraft.fmu flying the 737 in place of Aircraft3DoF, with an
 autopilot built from the 737's aircraft profile, at 7000 m, 210 m/s, 48 t (the profile's
 reference point). Measured: worst altitude deviation 1.391 m in the +2 m/s step (the same as the
-hand-made package of test_jet_profiles.py); the bounds are the paper's requirements (1.6 m)."""
+packaged scenario 737-airspeed-step); the bounds are the paper's requirements (1.6 m)."""
 
 import json
 import subprocess
