@@ -16,6 +16,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize, 
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from ..climb_design import flight_envelope  # noqa: E402
+from ..scenarios import SCENARIOS  # noqa: E402
 from .summary import PAPER_REQUIREMENTS  # noqa: E402
 
 _FAILED_RUN = "#c8c8c8"
@@ -64,7 +65,7 @@ def _cells(rows: list[dict]) -> list[tuple[dict, float, float, float, float]] | 
 
 def _envelope(ax, mass: float | None, stall_margin: float) -> float | None:
     """Draw the flight envelope at a mass; return its service ceiling [m]."""
-    if mass is None:
+    if mass is None or stall_margin is None:
         return None
     env = flight_envelope(mass)
     h = np.array(env["altitudes"])
@@ -203,10 +204,12 @@ def plot_campaign(run, out: Path) -> list[Path]:
         k.split(".")[0] for r in rows for k in r if k.endswith(".wall_time")
     }
     axes = _group_axes(rows, scenarios)
+    # the envelope drawn is the Citation's: none over the maps of another plant
+    citation = all(s not in SCENARIOS or SCENARIOS[s].plant == "Aircraft3DoF" for s in scenarios)
     panels = []
     for fixed, members in _panels(rows, axes):
         margin = fixed.get("autopilot.stall_margin", Limits().stall_margin)
-        panels.append((fixed, members, margin))
+        panels.append((fixed, members, margin if citation else None))
     out = Path(out)
     paths = []
     for column, limit in sorted(run.limits.items()):

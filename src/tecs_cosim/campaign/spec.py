@@ -143,6 +143,12 @@ class Campaign:
         for s in self.scenarios:
             if moved and SCENARIOS[s].parameters.get("aircraft.initial_flight_path_angle", 0.0) != 0.0:
                 raise CampaignError(f"{s} does not start level: it cannot be moved to other trim points ({moved})")
+        foreign = [s for s in self.scenarios if SCENARIOS[s].plant != "Aircraft3DoF"]
+        specs = {**self.grid, **self.random}
+        bounded = [a for a in axes if a in SPEED_AXES and ("v_min" in repr(specs[a]) or "v_mo" in repr(specs[a]))]
+        if foreign and bounded:
+            plant = SCENARIOS[foreign[0]].plant
+            raise CampaignError(f"{foreign[0]} flies {plant}: v_min and v_mo are the Citation's; give its airspeeds")
         for name, spec in self.grid.items():
             axis_values(name, spec, _PROBE_BOUNDS)
         for name, spec in self.random.items():
