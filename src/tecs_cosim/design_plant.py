@@ -95,6 +95,31 @@ class DesignPlant(Protocol):
         ...
 
 
+class ClimbPlant(Protocol):
+    """What the climb design (`climb_design`: the best-rate-of-climb table, the ideal time to
+    climb, the flight envelope) needs of a plant."""
+
+    name: str  # what the table says it was computed for
+    climb_masses: tuple[float, ...]  # the masses of the best-climb table [kg]
+
+    def best_climb(self, altitude: float, mass: float) -> tuple[float, float]:
+        """(true airspeed [m/s], climb rate [m/s]) of the best full-throttle steady climb at
+        altitude [m] and mass [kg]; the climb rate is not positive above the ceiling."""
+        ...
+
+    def stall_speed(self, altitude: float, mass: float) -> float:
+        """1-g stall speed (true airspeed) [m/s] at altitude [m] and mass [kg]."""
+        ...
+
+    def max_operating_speed(self, altitude: float) -> float:
+        """The true airspeed of M_MO [m/s] at altitude [m]."""
+        ...
+
+    def service_ceiling(self, mass: float) -> float:
+        """Altitude [m] where the best climb rate falls to 100 ft/min, at mass [kg]."""
+        ...
+
+
 def dominant_pole(system: control.StateSpace, output: int, input_: int) -> float:
     """The pole [rad/s] (positive: -Re) with the largest residue in one channel: the engine lag in
     thrust / throttle_command (the slow modes through which airspeed and altitude change the

@@ -8,9 +8,10 @@ import control
 import numpy as np
 
 from citation_plant import CITATION_II, TrimError, trim
+from citation_plant.atmosphere import density_and_sound_speed
 from citation_plant.data import AircraftData
 from citation_plant.dynamics import STATE_NAMES, Dynamics
-from citation_plant.performance import stall_speed
+from citation_plant.performance import best_climb, service_ceiling, stall_speed
 from citation_plant.trim import TrimPoint
 
 from .design_plant import LocalDynamics, Trim, TrimFailure
@@ -19,6 +20,7 @@ from .linearize import INPUTS, OUTPUTS
 LINEAR_STATES = ("u", "w", "q", "theta", "z", "elevator", "power")
 _INDEX = [STATE_NAMES.index(n) for n in LINEAR_STATES]
 REFERENCE_MASS = 6000.0  # mid mass between MZFW 5126 kg and MTOW 6713 kg [kg]
+CLIMB_MASSES = (4500.0, 5500.0, 6713.0)  # the best-climb table's: light, mid, MTOW [kg]
 
 
 def _outputs(dynamics: Dynamics, s, inputs) -> np.ndarray:
@@ -70,7 +72,8 @@ def linearize(data: AircraftData, point: TrimPoint, relative_step: float = 1e-6)
 
 
 class PythonModelPlant:
-    """`citation_plant` behind the design's plant interface.
+    """`citation_plant` behind the design's plant interfaces (`design_plant.DesignPlant` and
+    `ClimbPlant`).
 
     Parameters
     ----------
@@ -83,6 +86,7 @@ class PythonModelPlant:
     def __init__(self, data: AircraftData = CITATION_II, reference_mass: float = REFERENCE_MASS):
         self.data = data
         self.name = "Cessna Citation II: citation_plant, the Python model of Aircraft3DoF"
+        self.climb_masses = CLIMB_MASSES
         self.reference_mass = reference_mass
         self.mass_range = (data.basic_empty_mass, data.max_takeoff_mass)
         self.stall_masses = (data.basic_empty_mass, data.max_zero_fuel_mass, reference_mass, data.max_takeoff_mass)
@@ -125,3 +129,13 @@ class PythonModelPlant:
             "elevator_min": d.elevator_min,
             "elevator_max": d.elevator_max,
         }
+
+    def best_climb(self, altitude: float, mass: float) -> tuple[float, float]:
+        point = best_climb(self.data, altitude, mass)
+        return point.true_airspeed, point.climb_rate
+
+    def max_operating_speed(self, altitude: float) -> float:
+        return self.data.max_operating_mach * density_and_sound_speed(altitude)[1]
+
+    def service_ceiling(self, mass: float) -> float:
+        return service_ceiling(self.data, mass)
