@@ -663,7 +663,7 @@ def build_parser() -> argparse.ArgumentParser:
         "exit codes: see tecs-cosim --help.",
     )
     run_p.add_argument("target", nargs="?", help="scenario name (see `tecs-cosim list`) or path of an .ssp file")
-    run_p.add_argument("--all", action="store_true", help="run the four scenarios of the paper")
+    run_p.add_argument("--all", action="store_true", help="run every scenario (see `tecs-cosim list`)")
     run_p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     run_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
     run_p.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
