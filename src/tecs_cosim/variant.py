@@ -58,11 +58,18 @@ def moved_to_trim(parameters: Mapping[str, object], trim: Mapping[str, float]) -
     Raises
     ------
     VariantError
-        A trim key that is not one of TRIM_KEYS, or a plant parameter the scenario does not set.
+        A trim key that is not one of TRIM_KEYS, a plant parameter the scenario does not set, or
+        a scenario that starts in a climb (max-climb: its setpoints are not offsets from a trim).
     """
     unknown = [k for k in trim if k not in TRIM_KEYS]
     if unknown:
         raise VariantError(f"trim {', '.join(unknown)}: a trim point is given by {', '.join(TRIM_KEYS)}")
+    climb = float(parameters.get(f"{PLANT}.initial_flight_path_angle", 0.0))
+    if trim and climb != 0.0:
+        raise VariantError(
+            f"trim: the package starts in a climb ({PLANT}.initial_flight_path_angle = {climb:g} rad), "
+            "not level: it cannot be moved to another trim point"
+        )
     out: dict[str, float] = {}
     shifts = {}
     for key, value in trim.items():

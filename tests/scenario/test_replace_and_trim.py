@@ -137,3 +137,5 @@ def test_the_campaigns_and_the_trim_option_move_the_setpoints_the_same_way():
     assert moved["setpoints.airspeed_initial"] == pytest.approx(120.0)
     with pytest.raises(VariantError, match="speed"):
         moved_to_trim(parameters, {"speed": 1.0})
+    with pytest.raises(VariantError, match="starts in a climb"):
+        moved_to_trim(SCENARIOS["max-climb"].parameters, {"altitude": 3000.0})
