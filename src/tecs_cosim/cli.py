@@ -527,8 +527,9 @@ def run(args: argparse.Namespace) -> int:
 def list_scenarios(args: argparse.Namespace) -> int:
     from .scenarios import SCENARIOS
 
+    width = max(len(name) for name in SCENARIOS)
     for s in SCENARIOS.values():
-        print(f"{s.name:<14} {s.stop_time:6.0f} s  {s.figure:<13} {s.description}")
+        print(f"{s.name:<{width}} {s.stop_time:6.0f} s  {s.figure:<13} {s.description}")
     return 0
 
 
