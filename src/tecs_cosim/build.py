@@ -262,7 +262,9 @@ def build_autopilot(profile: Path, dest: Path) -> Path:
 
 
 def build_all(dest: Path) -> list[Path]:
-    """Build every FMU of the project into `dest`, then one .ssp per scenario; returns their paths."""
+    """Build every FMU of the project into `dest`, then one .ssp per scenario and, for the
+    `contained_scenarios`, its closed loop as one FMU (`container_build.py`); returns their paths."""
+    from .container_build import build_container
     from .scenarios import SCENARIOS
     from .ssp import pack
 
@@ -273,7 +275,17 @@ def build_all(dest: Path) -> list[Path]:
         for name in profiles:
             (Path(folder) / name).mkdir()
             autopilots[name] = build_autopilot(profile_path(name), Path(folder) / name)
-        return fmus + [pack(name, dest, dest, autopilots) for name in SCENARIOS]
+        packages = {name: pack(name, dest, dest, autopilots) for name in SCENARIOS}
+    containers = [build_container(packages[name], dest) for name in contained_scenarios()]
+    return fmus + list(packages.values()) + containers
+
+
+def contained_scenarios() -> list[str]:
+    """The scenarios whose closed loop the build also packs as one FMU: those of the Citation
+    (the container was made and checked for them; the JSBSim jets' scenarios have none)."""
+    from .scenarios import SCENARIOS
+
+    return [name for name, s in SCENARIOS.items() if s.plant == "Aircraft3DoF"]
 
 
 def profile_path(name: str) -> Path:
