@@ -197,6 +197,23 @@ _AIRCRAFT3DOF_PARAMETERS: tuple[Variable, ...] = (
     Variable("initial_mass", "parameter", "kg", "Gross mass at the start", start=DEFAULT_MASS, valid=_PLANT_MASS),
     _INITIAL_FLIGHT_PATH_ANGLE,
     Variable("fuel_burn", "parameter", "", "Engines consume fuel: mass and Iyy vary", type="Boolean", start=False),
+    Variable(
+        "engines_operating",
+        "parameter",
+        "",
+        "Engines operating, 2 or 1: with 1, half the thrust, the windmilling and the rudder trim drag",
+        type="Integer",
+        start=CITATION_II.engines_operating,
+        valid=(1, 2),  # checked by the plant (the FMI plumbing checks Real ranges only)
+    ),
+    Variable(
+        "engine_failure_time",
+        "parameter",
+        "s",
+        "Time at which one engine fails in flight (at the nearest communication point); negative: never",
+        start=-1.0,
+        valid=(-1.0, 1.0e6),  # -1 is never; 1e6 s (11.6 days) is beyond any flight
+    ),
     _data_parameter("wing_area", "m2", "Wing reference area S"),
     _data_parameter("mean_aerodynamic_chord", "m", "Mean aerodynamic chord c"),
     _data_parameter("basic_empty_mass", "kg", "Basic empty mass BEW"),
@@ -516,7 +533,12 @@ _SETPOINT_KNOWNS: tuple[Variable, ...] = (
         valid=AIRSPEED_RANGE,
     ),
     Variable(
-        "climb_mode", "parameter", "", "Airspeed setpoint = best-rate-of-climb speed", type="Boolean", start=False
+        "climb_mode",
+        "parameter",
+        "",
+        "Airspeed setpoint = minimum-time-to-climb speed towards the altitude setpoint",
+        type="Boolean",
+        start=False,
     ),
     *_segments("altitude", "m", ALTITUDE_RANGE),
     *_segments("airspeed", "m/s", AIRSPEED_RANGE),

@@ -42,9 +42,9 @@ def test_references_hold_every_signal_sampled_over_the_whole_run():
         assert t[-1] == pytest.approx(scenario.stop_time, abs=1e-9)
         assert max(abs(t[1:] - t[:-1] - interval)) < 1e-9, f"{path}: not sampled every {interval} s"
         total += path.stat().st_size
-    # the budget: half a megabyte for the eight (measured 449 kB: 201 rows, 19 signals each; the
-    # Citation's four 232 kB)
-    assert total <= 500_000
+    # the budget: 600 kB for the nine (measured 500 kB: 201 rows, 19 signals each; the Citation's
+    # four 232 kB, the jets' four 217 kB)
+    assert total <= 600_000
 
 
 def _ulp_noise(function, rng):
