@@ -266,12 +266,32 @@ def build_autopilot(profile: Path, dest: Path) -> Path:
 
 
 def build_all(dest: Path) -> list[Path]:
-    """Build every FMU of the project into `dest`, then one .ssp per scenario and its closed loop as
-    one FMU (`container_build.py`); returns their paths."""
+    """Build every FMU of the project into `dest`, then one .ssp per scenario and, for the
+    `contained_scenarios`, its closed loop as one FMU (`container_build.py`); returns their paths."""
     from .container_build import build_container
     from .scenarios import SCENARIOS
     from .ssp import pack
 
     fmus = [build_fmu(source, dest) for source in SOURCES]
-    packages = [pack(name, dest, dest) for name in SCENARIOS]
-    return fmus + packages + [build_container(package, dest) for package in packages]
+    profiles = sorted({s.profile for s in SCENARIOS.values() if s.profile is not None})
+    with tempfile.TemporaryDirectory() as folder:  # the autopilots built with a profile live in their packages
+        autopilots = {}
+        for name in profiles:
+            (Path(folder) / name).mkdir()
+            autopilots[name] = build_autopilot(profile_path(name), Path(folder) / name)
+        packages = {name: pack(name, dest, dest, autopilots) for name in SCENARIOS}
+    containers = [build_container(packages[name], dest) for name in contained_scenarios()]
+    return fmus + list(packages.values()) + containers
+
+
+def contained_scenarios() -> list[str]:
+    """The scenarios whose closed loop the build also packs as one FMU: those of the Citation
+    (the container was made and checked for them; the JSBSim jets' scenarios have none)."""
+    from .scenarios import SCENARIOS
+
+    return [name for name, s in SCENARIOS.items() if s.plant == "Aircraft3DoF"]
+
+
+def profile_path(name: str) -> Path:
+    """The committed aircraft profile `name` (`fmus/tecs_controller/profiles/<name>.json`)."""
+    return fmu_sources() / "tecs_controller" / "profiles" / f"{name}.json"
