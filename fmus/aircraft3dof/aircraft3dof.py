@@ -26,6 +26,7 @@ class Aircraft3DoF(InterfaceSlave):
     expected_errors = (PlantError, TrimError)
 
     def start(self) -> None:
+        """Build the model from the parameters in `self.values` and fill `self.outputs`."""
         p = self.values
         self.aircraft = Aircraft(
             altitude=p["initial_altitude"],
@@ -48,6 +49,20 @@ class Aircraft3DoF(InterfaceSlave):
         }
 
     def advance(self, current_time: float, step_size: float) -> list:
+        """Advance the model by one communication step from the inputs in `self.values`.
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        list
+            Notes for the log (warnings), one string each.
+        """
         failure = self.values["engine_failure_time"]
         failed = self.aircraft.fail_engine() if 0.0 <= failure < current_time + 0.5 * step_size else []
         notes = failed + self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])
@@ -55,8 +70,10 @@ class Aircraft3DoF(InterfaceSlave):
         return notes
 
     def model_state(self) -> dict:
+        """The model's state for fmi2GetFMUstate (the aircraft's own state, a dict)."""
         return self.aircraft.get_state()
 
     def restore_model_state(self, state: dict) -> None:
+        """Set the model back to a state from `model_state` and refresh the outputs."""
         self.aircraft.set_state(state)
         self.outputs.update(self.aircraft.outputs())

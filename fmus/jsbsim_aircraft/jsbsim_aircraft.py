@@ -21,6 +21,7 @@ class JSBSimAircraft(InterfaceSlave):
     expected_errors = (PlantError, TrimError, AircraftError, StateError)
 
     def start(self) -> None:
+        """Build the model from the parameters in `self.values` and fill `self.outputs`."""
         p = self.values
         self.aircraft = JSBSimJet(
             aircraft=p["aircraft"],
@@ -43,12 +44,28 @@ class JSBSimAircraft(InterfaceSlave):
         }
 
     def advance(self, current_time: float, step_size: float) -> list:
+        """Advance the model by one communication step from the inputs in `self.values`.
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        list
+            Notes for the log (warnings), one string each.
+        """
         notes = self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])
         self.outputs.update(self.aircraft.outputs())
         return notes
 
     def model_state(self):
+        """The model's state for fmi2GetFMUstate (None: JSBSim cannot save one)."""
         return None  # JSBSim has no state to save
 
     def restore_model_state(self, state) -> None:
+        """Refuse: JSBSim cannot restore a saved state (raises StateError)."""
         raise StateError("JSBSim cannot restore a saved state (the FMU declares canGetAndSetFMUstate false)")

@@ -25,6 +25,7 @@ class SetpointSchedule(InterfaceSlave):
     expected_errors = (ValueError,)
 
     def start(self) -> None:
+        """Build the model from the parameters in `self.values` and fill `self.outputs`."""
         if not hasattr(self, "climb_speeds"):
             self.climb_speeds = ClimbSpeeds.load(Path(self.resources) / "tables" / "best_climb.json")
         self.programs = {channel: self._program(channel) for channel in ("altitude", "airspeed")}
@@ -49,13 +50,29 @@ class SetpointSchedule(InterfaceSlave):
         self.outputs = {"altitude_setpoint": altitude, "airspeed_setpoint": airspeed}
 
     def advance(self, current_time: float, step_size: float) -> list:
+        """Advance the model by one communication step from the inputs in `self.values`.
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        list
+            Notes for the log (warnings), one string each.
+        """
         self.time = current_time + step_size
         self._publish()
         return []
 
     def model_state(self) -> float:
+        """The model's state for fmi2GetFMUstate (the programs' time [s])."""
         return self.time
 
     def restore_model_state(self, state: float) -> None:
+        """Set the model back to a state from `model_state` and refresh the outputs."""
         self.time = state
         self._publish()

@@ -30,10 +30,12 @@ class TecsController(InterfaceSlave):
     expected_errors = (ValueError,)
 
     def start_values(self) -> dict:
+        """The aircraft profile's parameters, read from this FMU's resources, as start values."""
         self.profile = AircraftProfile.load(Path(self.resources) / PROFILE_FILE)
         return dict(self.profile.parameters)
 
     def start(self) -> None:
+        """Build the model from the parameters in `self.values` and fill `self.outputs`."""
         self.autopilot = autopilot_from_parameters(self.profile, self.values)
         self.autopilot.engage(self._measurement())
         self.outputs = self.autopilot.outputs()
@@ -43,6 +45,20 @@ class TecsController(InterfaceSlave):
         return Measurement._make([values[name] for name in _MEASURED])  # Reals from fmi2SetReal
 
     def advance(self, current_time: float, step_size: float) -> list:
+        """Advance the model by one communication step from the inputs in `self.values`.
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        list
+            Notes for the log (warnings), one string each.
+        """
         p = self.values
         setpoint = Setpoint(p["altitude_setpoint"], p["airspeed_setpoint"])
         notes = self.autopilot.advance(step_size, setpoint, self._measurement())
@@ -50,8 +66,10 @@ class TecsController(InterfaceSlave):
         return notes
 
     def model_state(self) -> dict:
+        """The model's state for fmi2GetFMUstate (the autopilot's own state, a dict)."""
         return self.autopilot.get_state()
 
     def restore_model_state(self, state: dict) -> None:
+        """Set the model back to a state from `model_state` and refresh the outputs."""
         self.autopilot.set_state(state)
         self.outputs = self.autopilot.outputs()

@@ -139,6 +139,7 @@ class InterfaceSlave(Fmi2Slave):
 
     # Getting and setting values
     def get_real(self, vrs):
+        """fmi2GetReal: the values of the variables `vrs` (value references), in contract units (SI, radians)."""
         _keep_thread_state()
         if self.stale:
             self._restart()
@@ -175,6 +176,7 @@ class InterfaceSlave(Fmi2Slave):
         return names
 
     def get_integer(self, vrs):
+        """fmi2GetInteger: the values of the variables `vrs` (value references)."""
         if self.stale:
             self._restart()
         names = self._integer_outputs
@@ -184,6 +186,7 @@ class InterfaceSlave(Fmi2Slave):
         return [int(outputs[names[vr]]) for vr in vrs]
 
     def get_boolean(self, vrs):
+        """fmi2GetBoolean: the values of the variables `vrs` (value references)."""
         if self.stale:
             self._restart()
         names = self._boolean_outputs
@@ -193,6 +196,7 @@ class InterfaceSlave(Fmi2Slave):
         return [bool(outputs[names[vr]]) for vr in vrs]
 
     def get_string(self, vrs):
+        """fmi2GetString: the values of the variables `vrs` (value references)."""
         return self._get_generic(vrs, String)
 
     _NO_VALUE = {Real: math.nan, Integer: 0, Boolean: False, String: ""}
@@ -212,6 +216,10 @@ class InterfaceSlave(Fmi2Slave):
         return result
 
     def set_real(self, vrs, values):
+        """fmi2SetReal: set the variables `vrs` (value references) to `values` (contract units: SI, radians).
+
+        A set FMI 2.0 does not allow (an output, another type, no such variable) is logged and ignored.
+        """
         _keep_thread_state()
         key = tuple(vrs)
         names = self._input_writers.get(key, False)
@@ -235,12 +243,15 @@ class InterfaceSlave(Fmi2Slave):
                 self._set(next(v for v in self.variables if v["name"] == entry[1]), value)
 
     def set_integer(self, vrs, values):
+        """fmi2SetInteger: set the variables `vrs` (value references); a set not allowed is logged, ignored."""
         self._set_generic(vrs, values, Integer)
 
     def set_boolean(self, vrs, values):
+        """fmi2SetBoolean: set the variables `vrs` (value references); a set not allowed is logged, ignored."""
         self._set_generic(vrs, values, Boolean)
 
     def set_string(self, vrs, values):
+        """fmi2SetString: set the variables `vrs` (value references); a set not allowed is logged, ignored."""
         self._set_generic(vrs, values, String)
 
     def _set_generic(self, vrs, values, kind) -> None:
@@ -316,16 +327,29 @@ class InterfaceSlave(Fmi2Slave):
         self.log(f"{call} called {state}: FMI 2.0 does not allow it; ignored", Fmi2Status.error)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """fmi2SetupExperiment: nothing to set up; logged as an error after initialization has begun.
+
+        Parameters
+        ----------
+        start_time : float
+            Start of the experiment [s].
+        stop_time : float, optional
+            End of the experiment [s].
+        tolerance : float, optional
+            Relative tolerance [1] (unused: the models have fixed steps).
+        """
         if self.entered or self.initialized:
             self._out_of_order("fmi2SetupExperiment", "after fmi2EnterInitializationMode")
 
     def enter_initialization_mode(self):
+        """fmi2EnterInitializationMode (logged and ignored if not allowed now)."""
         if self.entered or self.initialized:
             self._out_of_order("fmi2EnterInitializationMode", "twice" if self.entered else "after initialization")
             return
         self.entered = True
 
     def exit_initialization_mode(self):
+        """fmi2ExitInitializationMode: build the model from the values set (a failure refuses every step)."""
         if not self.entered:
             state = "after initialization" if self.initialized else "before fmi2EnterInitializationMode"
             self._out_of_order("fmi2ExitInitializationMode", state)
@@ -337,9 +361,24 @@ class InterfaceSlave(Fmi2Slave):
         self.initialized = True
 
     def terminate(self):
+        """fmi2Terminate: every later step is refused."""
         self.terminated = True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        """fmi2DoStep: check the step and the inputs, then advance the model (`advance`).
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        bool
+            True if the step was taken; False refuses it (fmi2Discard), with the reason in the log.
+        """
         _keep_thread_state()
         if not self.initialized or self.terminated:
             state = "after fmi2Terminate" if self.terminated else "before fmi2ExitInitializationMode"
@@ -443,9 +482,11 @@ class InterfaceSlave(Fmi2Slave):
         raise NotImplementedError
 
     def model_state(self):
+        """The model's state for fmi2GetFMUstate (JSON-serializable); a wrapper provides it."""
         raise NotImplementedError
 
     def restore_model_state(self, state) -> None:
+        """Set the model back to a state from `model_state` and refresh `self.outputs`; a wrapper provides it."""
         raise NotImplementedError
 
 
