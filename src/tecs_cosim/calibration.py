@@ -60,6 +60,7 @@ class Factor:
     to_field: object = None  # factor value -> field value (None: the same)
 
     def apply(self, value: float) -> float:
+        """The aircraft-data field's value, in the field's unit, for the factor's value `value`."""
         return value if self.to_field is None else self.to_field(value)
 
     def read(self, data: AircraftData) -> float:

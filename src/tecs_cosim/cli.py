@@ -542,6 +542,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def list_scenarios(args: argparse.Namespace) -> int:
+    """`tecs-cosim list`: print each scenario's name, stop time [s], figure and description; exit code 0."""
     from .scenarios import SCENARIOS
 
     width = max(len(name) for name in SCENARIOS)
@@ -598,6 +599,10 @@ def build_container(args: argparse.Namespace) -> int:
 
 
 def host_env(args: argparse.Namespace) -> int:
+    """`tecs-cosim host-env`: print the export lines a native FMI host needs.
+
+    Exit code 0, or 1 (with the reason on stderr) if the running interpreter's libpython is not found.
+    """
     from .host_env import shell_lines
 
     try:
@@ -616,6 +621,7 @@ def _design_out_help(in_checkout: str, kind: str = "file") -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `tecs-cosim` argument parser: every subcommand with its options and its function."""
     parser = argparse.ArgumentParser(prog="tecs-cosim", description="TECS autopilot and Citation II co-simulation.")
     commands = parser.add_subparsers(dest="command", required=True)
 

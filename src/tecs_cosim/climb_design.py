@@ -176,6 +176,7 @@ def design_climb_table(data: AircraftData = CITATION_II) -> dict:
 
 
 def write_table(table: dict, path: Path) -> None:
+    """Write the climb table `table` as JSON to `path` (its folder made if missing)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(table, indent=1) + "\n")
 

@@ -91,6 +91,7 @@ class Variable:
 
     @property
     def variability(self) -> str:
+        """FMI variability: "fixed" for a parameter, else "continuous" for a Real, "discrete" for the rest."""
         if self.causality in ("parameter", "calculatedParameter"):
             return "fixed"
         return "continuous" if self.type == "Real" else "discrete"

@@ -59,6 +59,29 @@ _STALL_ALPHAS = np.array([max_lift(CITATION_II, x)[0] for x in _MACHS])  # alpha
 
 @dataclass(frozen=True)
 class FlightCase:
+    """A hostile-setpoint flight: the trim it starts from, its setpoint programs and its length.
+
+    Parameters
+    ----------
+    altitude : float
+        Trim altitude [m].
+    airspeed : float
+        Trim true airspeed [m/s].
+    mass : float
+        Initial mass [kg].
+    fuel_burn : bool
+        Whether the plant burns fuel.
+    altitude_program, airspeed_program : tuple of Segment
+        Setpoint segments (start [s], target [m or m/s], ramp [s]), at most `SETPOINT_SEGMENTS` each.
+    stop_time : float
+        Length of the flight [s].
+    label : str
+        What kind of case (for statistics; not compared).
+    parameters : dict
+        "component.variable" -> value, set after the case's own values (the axes a campaign flies
+        the case along, e.g. the autopilot's control law).
+    """
+
     altitude: float  # trim altitude [m]
     airspeed: float  # trim true airspeed [m/s]
     mass: float  # [kg]
@@ -105,10 +128,12 @@ class FlightCase:
         return max(ends, default=0.0)
 
     def to_json(self) -> str:
+        """The case as JSON text (the form of the regression cases)."""
         return json.dumps(asdict(self), indent=2)
 
     @classmethod
     def from_json(cls, text: str) -> FlightCase:
+        """The case written by `to_json`."""
         d = json.loads(text)
         d["altitude_program"] = tuple(tuple(s) for s in d["altitude_program"])
         d["airspeed_program"] = tuple(tuple(s) for s in d["airspeed_program"])
@@ -175,6 +200,7 @@ class Check:
 
     @property
     def passed(self) -> bool:
+        """Whether `value` compares with `limit` as `comparison` says."""
         if self.comparison == "<":
             return self.value < self.limit
         if self.comparison == "<=":

@@ -83,15 +83,19 @@ class SeededDraw:
         self.rng = rng
 
     def floats(self, low: float, high: float) -> float:
+        """A float drawn uniformly from [`low`, `high`), in their unit."""
         return low + (high - low) * self.rng.random()
 
     def integers(self, low: int, high: int) -> int:
+        """An integer drawn uniformly from `low` to `high`, both included."""
         return low + min(math.floor(self.rng.random() * (high - low + 1)), high - low)
 
     def booleans(self) -> bool:
+        """True or False, each with probability 1/2."""
         return self.rng.random() < 0.5
 
     def assume(self, condition: bool) -> None:
+        """Reject the flight being drawn (raise `Rejected`) unless `condition` holds."""
         if not condition:
             raise Rejected
 

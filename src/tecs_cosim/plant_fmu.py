@@ -198,6 +198,27 @@ class FmuPlant:
     # -- the interface ------------------------------------------------------------------------
 
     def trim(self, altitude: float, true_airspeed: float, mass: float) -> Trim:
+        """Level trim of a fresh FMU instance; its state is kept for `local_dynamics`.
+
+        Parameters
+        ----------
+        altitude : float
+            Altitude [m].
+        true_airspeed : float
+            True airspeed [m/s].
+        mass : float
+            Mass [kg].
+
+        Returns
+        -------
+        Trim
+            The trim point the FMU reports (elevator [rad], throttle [1], angle of attack [rad], thrust [N], ...).
+
+        Raises
+        ------
+        TrimFailure
+            If the FMU logs an error, refuses a call or does not fly level at the point asked.
+        """
         try:
             log = self._instance(altitude, true_airspeed, mass)
             errors = [line for line in log if line.startswith(("[ERROR]", "[FATAL]"))]
@@ -230,6 +251,17 @@ class FmuPlant:
         )
 
     def local_dynamics(self, trim: Trim) -> LocalDynamics:
+        """The linear model about `trim`, identified from the FMU's pulse responses (central differences).
+
+        Each input is pulsed up and down from the trim state; near the edge of the plant's domain a
+        refused sign leaves a one-sided difference (said in the note). The model is realized from the
+        responses (order at most 12); its engine pole [rad/s] is the dominant pole of thrust/throttle.
+
+        Raises
+        ------
+        IdentificationFailure
+            If both signs of a pulse are refused or no model can be realized.
+        """
         altitude, airspeed, mass, state, instance = trim.handle
         trim_inputs = [trim.elevator, trim.throttle]
         responses = np.empty((self.samples, len(OUTPUTS), 2))
@@ -312,6 +344,7 @@ class FmuPlant:
             return False
 
     def airframe_parameters(self) -> dict[str, float]:
+        """An empty dict: an FMU says nothing of its airframe's limits."""
         return {}
 
 

@@ -111,14 +111,17 @@ class PythonModelPlant:
         )
 
     def local_dynamics(self, trim: Trim) -> LocalDynamics:
+        """The model linearized about `trim`; its engine pole [rad/s] is the power lag's."""
         system = linearize(self.data, trim.handle)
         power = LINEAR_STATES.index("power")
         return LocalDynamics(system, engine_pole=float(-system.A[power, power]))
 
     def stall_speed(self, altitude: float, mass: float) -> float:
+        """1-g stall speed (true airspeed) [m/s] at `altitude` [m] and `mass` [kg]."""
         return stall_speed(self.data, altitude, mass)
 
     def airframe_parameters(self) -> dict[str, float]:
+        """The model's M_MO [1] and elevator limits [rad], by the autopilot parameter's name."""
         d = self.data
         return {
             "max_operating_mach": d.max_operating_mach,

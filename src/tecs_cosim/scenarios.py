@@ -33,6 +33,22 @@ CLIMB_TIME_RATIO = 1.03  # at most this times the ideal minimum time to climb (i
 
 @dataclass(frozen=True)
 class Requirement:
+    """A scenario's requirement and the figure a run measured for it.
+
+    Parameters
+    ----------
+    name : str
+        What is required.
+    value : float
+        The measured figure, in `unit` (NaN: not measured, fails).
+    limit : float
+        The bound, in `unit`.
+    comparison : str
+        ``"<="`` or ``">="``: how `value` must compare with `limit`.
+    unit : str
+        The unit of `value` and `limit`.
+    """
+
     name: str
     value: float
     limit: float
@@ -41,11 +57,13 @@ class Requirement:
 
     @property
     def passed(self) -> bool:
+        """Whether the measured value is finite and within its limit."""
         if not math.isfinite(self.value):
             return False
         return bool(self.value <= self.limit if self.comparison == "<=" else self.value >= self.limit)
 
     def as_dict(self) -> dict:
+        """The requirement as written to `<scenario>.json` (a value that is not finite as null)."""
         return {
             "name": self.name,
             "value": float(self.value) if math.isfinite(self.value) else None,

@@ -185,6 +185,7 @@ def parameter_values(name: str, model: str, values: dict) -> ET.Element:
 
 
 def to_text(element: ET.Element) -> str:
+    """Indent `element` (in place) and return it as XML text with its declaration (SSD and SSV files)."""
     ET.indent(element)
     return ET.tostring(element, encoding="unicode", xml_declaration=True) + "\n"
 

@@ -51,6 +51,7 @@ class ClimbSpeeds:
 
     @classmethod
     def load(cls, path: Path) -> ClimbSpeeds:
+        """The climb table read from the JSON file `path`."""
         return cls(json.loads(Path(path).read_text()))
 
     def _interpolate(self, rows: list[list[float]], altitude: float, mass: float) -> float:

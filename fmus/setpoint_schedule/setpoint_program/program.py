@@ -13,6 +13,18 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Segment:
+    """One segment of a setpoint program: from `time` [s], move to `value` over `ramp` [s].
+
+    Parameters
+    ----------
+    time : float
+        Start of the segment [s]; negative: unused.
+    value : float
+        The target: altitude [m] or true airspeed [m/s].
+    ramp : float
+        Duration of the ramp to the target [s]; 0 for a step.
+    """
+
     time: float  # start [s]
     value: float  # target [m or m/s]
     ramp: float  # duration of the ramp to the target [s]; 0 for a step

@@ -496,6 +496,7 @@ class SensorMonitor:
     # -- state ------------------------------------------------------------------------------
 
     def get_state(self) -> dict:
+        """The monitor's state, a JSON-serializable dict (copies: it does not change as the monitor runs)."""
         return {
             "scalars": [self.started, self.time, self.faults, self.core_ok, self.pitch_ok, self.throttle_ok],
             "used": list(self.used),
@@ -508,6 +509,7 @@ class SensorMonitor:
         }
 
     def set_state(self, s: dict) -> None:
+        """Set the monitor back to a state from `get_state`."""
         self.started, self.time, self.faults, self.core_ok, self.pitch_ok, self.throttle_ok = s["scalars"]
         self.used = Measurement._make(s["used"])
         self.last, self.same_since, self.faulted, self.fault_time, self.streak, self.reason = (

@@ -71,6 +71,7 @@ class GainSchedule:
 
     @classmethod
     def load(cls, path: Path) -> GainSchedule:
+        """The gain schedule read from the JSON file `path`."""
         return cls(json.loads(Path(path).read_text()))
 
     def at(self, true_airspeed: float, altitude: float) -> InnerGains:

@@ -23,6 +23,11 @@ class Setpoint(NamedTuple):
 
 
 class Measurement(NamedTuple):
+    """What the autopilot measures, one sample (SI, radians; the units are beside each field).
+
+    The fields, in this order, are the autopilot FMU's measured inputs.
+    """
+
     altitude: float  # [m]
     true_airspeed: float  # [m/s]
     flight_path_angle: float  # [rad]
