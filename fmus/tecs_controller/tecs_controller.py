@@ -22,6 +22,7 @@ from tecs_autopilot import (
     TecsGains,
     fault_names,
 )
+from tecs_autopilot.fast_law import COMPENSATOR_PREFILTER, LAWS, PAPER, CompensatorPrefilter
 from tecs_autopilot.monitor import FLOWN_ON
 from tecs_autopilot.profile import PROFILE_FILE, AircraftProfile
 from tecs_controller_interface import VARIABLES, InterfaceSlave
@@ -75,6 +76,11 @@ class TecsController(InterfaceSlave):
             if not (p[names[0]] < p[names[-1]] and all(p[a] <= p[b] for a, b in zip(names, names[1:]))):
                 have = ", ".join(f"{n} = {p[n]!r}" for n in names)
                 raise ValueError(f"parameters out of order (need {' <= '.join(names)}, the ends unequal): {have}")
+        law = p["law"]
+        if law not in LAWS:
+            raise ValueError(f"law = {law!r}: it must be one of {', '.join(LAWS)}")
+        if law == COMPENSATOR_PREFILTER and self.profile.fast_law is None:
+            raise ValueError(f"law = {law!r}: the aircraft profile {self.profile.name!r} has no fast_law gains")
         self.autopilot = Autopilot(
             self.profile.schedule,
             TecsGains(**{k: float(p[k]) for k in _GAIN_FIELDS}),
@@ -82,6 +88,7 @@ class TecsController(InterfaceSlave):
             hold=(float(p["hold_elevator_command"]), float(p["hold_throttle_command"])),
             sensor_limits=SensorLimits(**{k: float(p[k]) for k in _SENSOR_FIELDS}),
             physical_ranges=self.profile.physical_ranges,
+            law=None if law == PAPER else CompensatorPrefilter(self.profile.fast_law),
         )
         self.autopilot.engage(self._measurement())
         self._publish()

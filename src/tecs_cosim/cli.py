@@ -166,6 +166,7 @@ def design_gains(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from .design_plant import IdentificationFailure, TrimFailure
     from .gain_design import TRIMMED, Grid, design_schedule, write_profile
 
     if args.plant is not None:
@@ -205,7 +206,16 @@ def design_gains(args: argparse.Namespace) -> int:
         warnings.simplefilter("ignore")  # python-control's conversions warn about ill-conditioned forms
         try:
             table = design_schedule(plant, grid, name, parameters=dict(args.limit or []), progress=progress)
-        except ValueError as error:
+            fast_law_at = args.fast_law_at
+            if fast_law_at is None and args.plant is None:
+                from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE
+
+                fast_law_at = (DEFAULT_ALTITUDE, DEFAULT_AIRSPEED)
+            if fast_law_at is not None:
+                from .fast_law_design import design_fast_law
+
+                table["fast_law"] = design_fast_law(plant, *fast_law_at)
+        except (ValueError, TrimFailure, IdentificationFailure) as error:
             raise UsageError(str(error)) from error
     seconds = time.perf_counter() - started
     for left_out in table["stall"]["dropped"]:
@@ -234,6 +244,13 @@ def design_gains(args: argparse.Namespace) -> int:
         print(f"  {figure}: {values.min():.2f} .. {values.max():.2f} rad/s")
     k_n = np.array([table["gains"]["pitch_gain"][i][j] for i, j in trimmed])
     print(f"  pitch normalization k_n: {k_n.min():.3f} .. {k_n.max():.3f}")
+    if "fast_law" in table:
+        law = table["fast_law"]
+        print(
+            f"  compensator-prefilter law: K_P {law['k_tp']:g}, K_I {law['k_ti']:.4g} 1/s, K_h = K_V {law['k_h']:.4g} 1/s,"
+            f" prefilter {law['prefilter_frequency']:.4g} rad/s; core margins"
+            f" {law['achieved']['energy_phase_margin_deg']:.1f} / {law['achieved']['distribution_phase_margin_deg']:.1f} deg"
+        )
     return 0
 
 
@@ -544,6 +561,14 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         metavar="NAME=VALUE",
         help="an airframe parameter of the profile, e.g. --limit max_operating_mach=0.82 (repeatable)",
+    )
+    design.add_argument(
+        "--fast-law-at",
+        type=float,
+        nargs=2,
+        metavar=("ALTITUDE", "AIRSPEED"),
+        help="design the compensator-prefilter law at this trim [m, m/s] into the profile (default for our "
+        "model: the paper's point, 7000 m / Mach 0.54; for a plant FMU: none, the profile flies the paper's law only)",
     )
     design.add_argument("--name", help="the profile's name (default: the output file's stem)")
     design.add_argument("--out", type=Path, help=_design_out_help(PROFILE_IN_CHECKOUT) + "; required with --plant")

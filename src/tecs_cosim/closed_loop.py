@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from citation_plant import Aircraft
-from tecs_autopilot import Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_autopilot import AircraftProfile, Autopilot, GainSchedule, Limits, Measurement, Setpoint, TecsGains
+from tecs_autopilot.fast_law import PAPER, CompensatorPrefilter
 
 from .package_data import fmu_sources
 
@@ -48,10 +49,14 @@ def fly(
     limits: Limits | None = None,
     schedule: GainSchedule | None = None,
     corrupt: Callable[[float, Measurement], Measurement] | None = None,
+    law: str = PAPER,
 ) -> Trace:
     """Fly `aircraft` under the autopilot for `duration` [s] following `setpoints(t)`; `corrupt`
-    changes what the autopilot measures."""
-    autopilot = Autopilot(schedule or GainSchedule.load(PROFILE_PATH), gains or TecsGains(), limits or Limits())
+    changes what the autopilot measures; `law`: the TecsController parameter of that name (the
+    compensator-prefilter law takes its gains from the Citation's profile)."""
+    fast = None if law == PAPER else CompensatorPrefilter(AircraftProfile.load(PROFILE_PATH).fast_law)
+    schedule = schedule or GainSchedule.load(PROFILE_PATH)
+    autopilot = Autopilot(schedule, gains or TecsGains(), limits or Limits(), law=fast)
     n = int(round(duration / dt))
     plant_rows, ap_rows, sp_rows = [], [], []
     for i in range(n + 1):

@@ -46,6 +46,7 @@ from jsbsim_plant import DEFAULT_AIRSPEED as JSBSIM_DEFAULT_AIRSPEED
 from jsbsim_plant import DEFAULT_ALTITUDE as JSBSIM_DEFAULT_ALTITUDE
 from jsbsim_plant import DEFAULT_MASS as JSBSIM_DEFAULT_MASS
 from jsbsim_plant import FLYABLE as JSBSIM_FLYABLE
+from tecs_autopilot.fast_law import COMPENSATOR_PREFILTER, PAPER
 from tecs_autopilot.signals import FAULT_BIT, Limits, Measurement, SensorLimits, TecsGains
 
 # FMI unit name -> (declared type name, SI base-unit exponents)
@@ -380,6 +381,15 @@ _CONTROLLER_KNOWNS: tuple[Variable, ...] = (
     _gain("k_h", "1/s", "Altitude error to vertical speed command", _POSITIVE_GAIN),
     _gain("k_v", "1/s", "Airspeed error to acceleration command", _POSITIVE_GAIN),
     _gain("k_ecp", "1", "Share K_ECP of the available energy rate the path may take at full thrust", (0.0, 1.0)),
+    Variable(
+        "law",
+        "parameter",
+        "",
+        f"Control law: {PAPER} (the paper's PI, flown with k_tp .. k_v) or {COMPENSATOR_PREFILTER} (faster: "
+        "a prefilter and a compensator on the TECS core, its gains from the aircraft profile; k_ecp still applies)",
+        type="String",
+        start=PAPER,
+    ),
     _limit("min_altitude", "m", "Floor of the altitude setpoint, protected", ALTITUDE_RANGE),
     _limit("floor_band", "m", "Height above min_altitude where the altitude protection may engage", (0.0, 10000.0)),
     _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command", (0.0, HALF_TURN[1])),

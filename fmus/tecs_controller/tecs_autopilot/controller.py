@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 
+from .fast_law import CompensatorPrefilter
 from .inner_loops import PitchLoop, ThrottleLoop
 from .monitor import SensorMonitor
 from .priority import floor_protection, pitch_channel_signals, protected_path, select_mode
@@ -54,6 +55,9 @@ class Autopilot:
     physical_ranges : dict, optional
         Physical range (low, high) of each measured signal, SI (default `signals.PHYSICAL_RANGES`;
         an aircraft profile's, `AircraftProfile.physical_ranges`).
+    law : CompensatorPrefilter, optional
+        The compensator-prefilter law (its outer loop and core gains replace the paper's; `gains`
+        then gives K_ECP only); None: the paper's law.
     """
 
     def __init__(
@@ -64,8 +68,11 @@ class Autopilot:
         hold: tuple = (0.0, 0.0),
         sensor_limits: SensorLimits | None = None,
         physical_ranges: dict | None = None,
+        law: CompensatorPrefilter | None = None,
     ):
-        self.schedule, self.gains, self.limits = schedule, gains, limits
+        self.schedule, self.limits = schedule, limits
+        self.law = law  # None: the paper's outer loop; else the compensator-prefilter law (fast_law.py)
+        self.gains = gains if law is None else law.gains.core(gains)
         self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
         self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
         self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates
@@ -116,12 +123,19 @@ class Autopilot:
         self.pitch_channel.engage(0.0, m.flight_path_angle - accel, self.gains.k_ep)
         self.throttle_loop.engage(m.throttle)
         self.pitch_loop.engage(m.elevator)
+        self._start_law(m)
         self.mode = NORMAL
         self.protect_floor = False
         self.engaged = True
         self.held = [False, False, False]
         self.sources = 0
         self.monitor.start(m)
+
+    def _start_law(self, m: Measurement) -> None:
+        """The compensator-prefilter law's references start at the aircraft's state."""
+        if self.law is not None:
+            climb_rate = m.true_airspeed * math.sin(m.flight_path_angle)
+            self.law.start(m.altitude, m.true_airspeed, climb_rate, m.airspeed_rate)
 
     def update(self, dt: float, setpoint: Setpoint, m: Measurement) -> Commands:
         """One control step of `dt` [s].
@@ -162,7 +176,12 @@ class Autopilot:
             v_min, v_max = self.speed_limits(m)
             v_c = clamp(setpoint.airspeed, v_min, v_max)
             h_c = max(setpoint.altitude, lim.min_altitude)
-            gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
+            if self.law is None:
+                gamma_c, accel_c = outer_loop(h_c, v_c, m.altitude, m.true_airspeed, k, lim)
+            else:
+                if held[0]:
+                    self._start_law(m)
+                gamma_c, accel_c = self.law.outer_loop(dt, h_c, v_c, m.altitude, m.true_airspeed, (v_min, v_max), lim)
             self.protect_floor = floor_protection(
                 self.protect_floor, m.altitude, lim.min_altitude, lim.floor_band, gamma, gamma_c
             )
@@ -280,6 +299,7 @@ class Autopilot:
             "sources": self.sources,
             "spacing": self.spacing,
             "monitor": self.monitor.get_state(),
+            "law": None if self.law is None else self.law.state(),
         }
 
     def set_state(self, s: dict) -> None:
@@ -292,3 +312,5 @@ class Autopilot:
         self.last = Commands(*s["last"])
         self.held, self.sources, self.spacing = list(s["held"]), s["sources"], s["spacing"]
         self.monitor.set_state(s["monitor"])
+        if self.law is not None:
+            self.law.restore(s["law"])

@@ -11,7 +11,9 @@ It holds
 - `parameters`: the start values of the FMU parameters that belong to the airframe (M_MO,
   elevator travel, ...), any of `PARAMETERS`; the others keep the contract's defaults;
 - `physical_ranges`: the airframe's physical range of measured signals (mass, thrust), replacing
-  those of `signals.PHYSICAL_RANGES`.
+  those of `signals.PHYSICAL_RANGES`;
+- optionally `fast_law`: the gains of the compensator-prefilter law (`fast_law.FastLawGains`, with
+  where and to what targets they were designed); without it that law cannot be selected.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import math
 from dataclasses import fields
 from pathlib import Path
 
+from .fast_law import FastLawGains
 from .schedule import GainSchedule
 from .signals import PHYSICAL_RANGES, Limits, SensorLimits
 
@@ -74,6 +77,8 @@ class AircraftProfile:
             if not lo < hi:
                 raise ValueError(f"physical_ranges {name} = [{lo}, {hi}]: the low end must be below the high end")
             self.physical_ranges[name] = (lo, hi)
+        fast_law = table.get("fast_law")
+        self.fast_law = None if fast_law is None else FastLawGains.from_table(fast_law)
 
     @classmethod
     def load(cls, path: Path) -> AircraftProfile:
