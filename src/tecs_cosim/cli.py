@@ -245,11 +245,11 @@ def design_gains(args: argparse.Namespace) -> int:
     k_n = np.array([table["gains"]["pitch_gain"][i][j] for i, j in trimmed])
     print(f"  pitch normalization k_n: {k_n.min():.3f} .. {k_n.max():.3f}")
     if "fast_law" in table:
-        law = table["fast_law"]
+        law, got = table["fast_law"], table["fast_law"]["achieved"]
         print(
-            f"  compensator-prefilter law: K_P {law['k_tp']:g}, K_I {law['k_ti']:.4g} 1/s, K_h = K_V {law['k_h']:.4g} 1/s,"
-            f" prefilter {law['prefilter_frequency']:.4g} rad/s; core margins"
-            f" {law['achieved']['energy_phase_margin_deg']:.1f} / {law['achieved']['distribution_phase_margin_deg']:.1f} deg"
+            f"  compensator-prefilter law: K_P {law['k_tp']:g}, K_I {law['k_ti']:.4g} 1/s, "
+            f"K_h = K_V {law['k_h']:.4g} 1/s, prefilter {law['prefilter_frequency']:.4g} rad/s; core phase margins "
+            f"{got['energy_phase_margin_deg']:.1f} / {got['distribution_phase_margin_deg']:.1f} deg"
         )
     return 0
 
