@@ -36,11 +36,15 @@ class UsageError(Exception):
     """Bad input on the command line (a name, a path, an output folder): exit code 2."""
 
 
-def _parse_assignment(text: str) -> tuple[str, float | bool]:
+def _parse_assignment(text: str) -> tuple[str, float | bool | str]:
+    """NAME=VALUE: a number or true/false, or text for a String parameter of the contract (the
+    autopilot's `law`, the JSBSim plant's `aircraft`)."""
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     value = value.strip()
+    if name.strip().rpartition(".")[2] in _string_parameters():
+        return name.strip(), value
     if value.lower() in ("true", "false"):
         return name.strip(), value.lower() == "true"
     try:
@@ -50,6 +54,13 @@ def _parse_assignment(text: str) -> tuple[str, float | bool]:
     if not math.isfinite(number):
         raise argparse.ArgumentTypeError(f"{text!r}: value is not a finite number")
     return name.strip(), number
+
+
+def _string_parameters() -> set[str]:
+    """The names of the contract's String parameters."""
+    from .contract import FMUS
+
+    return {v.name for variables in FMUS.values() for v in variables if v.type == "String"}
 
 
 def _add_set_option(parser: argparse.ArgumentParser, metavar: str, help_text: str, parse=None) -> None:
