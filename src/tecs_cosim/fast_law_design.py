@@ -16,7 +16,12 @@ aircraft on the reference. The design fixes them in this order:
 3. core: its proportional gain (on the feedback) is the largest of PROPORTIONAL_GAINS whose loops,
    thrust on the energy rate and pitch on the distribution rate, both keep the phase and gain
    margins of the inner-loop design (45 deg, 6 dB) on the plant's linear model with the inner
-   loops closed and the sampled loop's delay; the integral gain then follows from tau_E. The two
+   loops closed and the sampled loop's delay, in every control priority mode: the altitude
+   protection flies the pitch channel on PROTECTION_GAIN gamma, PROTECTION_GAIN / 2 times the
+   loop gain of the others (`priority.py`), so the pitch loop is checked at that gain too (a first
+   design checked only the normal mode; its K_P = -2.75 kept 6.2 dB there, and under the
+   protection the pitch loop oscillated and a hostile descent to the floor stalled). The integral
+   gain then follows from tau_E. The two
    channels take the same gains: the pitch normalization of the gain schedule already gives them
    the same loop gain, and identical channels keep a speed step off the path and an altitude step
    off the speed (the paper's decoupling).
@@ -24,7 +29,7 @@ aircraft on the reference. The design fixes them in this order:
 A stiffer core (larger |K_P|) rejects better what couples the two channels (the drag's change
 with speed, the phugoid): measured at the paper's point, the altitude deviation in the +2 m/s step
 fell from 0.64 m at K_P = -1.5 to 0.37 m at K_P = -3 with the same tau_E (closed-loop flights
-in-process).
+in-process); the margins of the protection's pitch loop are what bound it.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ import control
 import numpy as np
 
 from tecs_autopilot.fast_law import FastLawGains
+from tecs_autopilot.priority import PROTECTION_GAIN
 from tecs_autopilot.signals import G0
 
 from .design_plant import DesignPlant
@@ -105,9 +111,11 @@ def design_fast_law(plant: DesignPlant, altitude: float, airspeed: float) -> dic
     k_outer = OUTER_POLE_RATIO * w / 2.0
     tau_e = 1.0 / (2.0 * OUTER_POLE_RATIO * w)
     chosen = None
+    energy, distribution = responses
+    loops = (energy, distribution, distribution * PROTECTION_GAIN / 2.0)  # the last: the protection's
     for k_p in PROPORTIONAL_GAINS:
         k_i = (1.0 + k_p) / tau_e
-        margins = [core_margins(r, -k_p, k_i) for r in responses]
+        margins = [core_margins(r, -k_p, k_i) for r in loops]
         if all(pm >= MIN_PHASE_MARGIN and gm >= MIN_GAIN_MARGIN for pm, gm in margins):
             chosen = (k_p, k_i, margins)
     if chosen is None:
@@ -128,6 +136,8 @@ def design_fast_law(plant: DesignPlant, altitude: float, airspeed: float) -> dic
             "energy_gain_margin_db": margins[0][1] if math.isfinite(margins[0][1]) else None,
             "distribution_phase_margin_deg": margins[1][0],
             "distribution_gain_margin_db": margins[1][1] if math.isfinite(margins[1][1]) else None,
+            "protection_phase_margin_deg": margins[2][0],
+            "protection_gain_margin_db": margins[2][1] if math.isfinite(margins[2][1]) else None,
             "core_time_constant_s": tau_e,
         },
     }

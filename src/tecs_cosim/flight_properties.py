@@ -33,6 +33,7 @@ from citation_plant import CITATION_II
 from citation_plant.aerodynamics import max_lift
 from citation_plant.performance import climb_rate
 from tecs_autopilot import Limits
+from tecs_autopilot.fast_law import PAPER
 
 from .contract import SETPOINT_SEGMENTS
 from .runner import Result, Runner
@@ -108,9 +109,11 @@ class FlightCase:
         return cls(**d)
 
 
-def fly(case: FlightCase, ssp: Path, step: float = 0.02) -> Result:
-    """Co-simulate the case through the runner on an SSP package of the system."""
-    return Runner(ssp, case.overrides()).run(case.stop_time, step)
+def fly(case: FlightCase, ssp: Path, step: float = 0.02, law: str = PAPER) -> Result:
+    """Co-simulate the case through the runner on an SSP package of the system, the autopilot
+    flying `law` (its parameter of that name)."""
+    overrides = case.overrides() if law == PAPER else case.overrides() | {"autopilot.law": law}
+    return Runner(ssp, overrides).run(case.stop_time, step)
 
 
 def _final_setpoints(case: FlightCase, result: Result) -> tuple[float, float]:
