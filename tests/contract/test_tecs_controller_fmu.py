@@ -170,3 +170,60 @@ def test_saved_state_continues_bit_for_bit(controller):
     for _ in range(50):
         inst.step()
     assert inst.get(*OUTPUTS) == expected
+
+
+# The control law (issue 14 §3) ------------------------------------------------------------------
+
+
+def test_the_law_is_a_string_parameter_in_the_contract_and_the_xml(fmu_dir):
+    from fmpy import read_model_description
+
+    from tecs_autopilot.fast_law import LAWS, PAPER
+
+    law = next(v for v in variables("TecsController") if v.name == "law")
+    assert (law.causality, law.type, law.start) == ("parameter", "String", PAPER)
+    assert all(name in law.description for name in LAWS)
+    xml = {v.name: v for v in read_model_description(str(fmu_dir / "TecsController.fmu")).modelVariables}
+    assert (xml["law"].causality, xml["law"].variability, xml["law"].type) == ("parameter", "fixed", "String")
+    assert xml["law"].start == PAPER
+
+
+@pytest.fixture
+def with_law(fmu_dir):
+    """make(law, **start): an instance on the default trim's measurement with `law` set at
+    initialization."""
+    created = []
+
+    def make(law: str, **start):
+        inst = Instance(fmu_dir / "TecsController.fmu", "tecs")
+        created.append(inst)
+        inst.slave.setupExperiment(startTime=0.0)
+        inst.slave.enterInitializationMode()
+        inst.slave.setString([inst.vr["law"]], [law])
+        inst.set(**_measured(Aircraft().outputs()), **start)
+        inst.slave.exitInitializationMode()
+        return inst
+
+    yield make
+    for inst in created:
+        inst.close()
+
+
+def test_an_unknown_law_stops_the_start_with_its_name(with_law):
+    inst = with_law("faster")
+    assert [inst.step() for _ in range(3)] == [DISCARD] * 3
+    assert any("[ERROR]" in line and "law = 'faster'" in line and "compensator-prefilter" in line for line in inst.log)
+
+
+def test_the_compensator_prefilter_law_flies_faster_from_the_fmu(with_law):
+    """Selected by the parameter, the FMU flies the other law: a speed step commands more
+    acceleration at once (the prefilter's rate fed forward with the faster core)."""
+    v = Aircraft().outputs()["true_airspeed"]
+    first = {}
+    for law in ("paper", "compensator-prefilter"):
+        inst = with_law(law, airspeed_setpoint=v + 2.0)
+        for _ in range(100):
+            assert inst.step() == 0, inst.log[-3:]
+        first[law] = inst.get("acceleration_command", "thrust_command")
+    assert first["paper"] != first["compensator-prefilter"]
+    assert first["compensator-prefilter"][0] > first["paper"][0] > 0.0

@@ -8,13 +8,15 @@ from tecs_cosim.scenarios import SCENARIOS
 
 @pytest.fixture(scope="session")
 def results(fmu_dir):
-    """`results(name)`: the scenario flown by the runner at its step to its stop time, flown once
-    for every test that asks (the requirement tests and the golden-result tests)."""
+    """`results(name, law)`: the scenario flown by the runner at its step to its stop time, the
+    autopilot flying `law` (default: the FMU's, the paper's), flown once for every test that asks
+    (the requirement tests and the golden-result tests)."""
     cache = {}
 
-    def get(name):
-        if name not in cache:
-            cache[name] = Runner(fmu_dir / f"{name}.ssp").run(SCENARIOS[name].stop_time)
-        return cache[name]
+    def get(name, law=None):
+        if (name, law) not in cache:
+            overrides = {} if law is None else {"autopilot.law": law}
+            cache[name, law] = Runner(fmu_dir / f"{name}.ssp", overrides).run(SCENARIOS[name].stop_time)
+        return cache[name, law]
 
     return get

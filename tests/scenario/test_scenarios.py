@@ -2,27 +2,32 @@
 
 import pytest
 
+from tecs_autopilot.fast_law import COMPENSATOR_PREFILTER
 from tecs_cosim.runner import Runner
 from tecs_cosim.scenarios import SCENARIOS
 
+LAWS = (None, COMPENSATOR_PREFILTER)  # the FMU's default (the paper's), and the faster law
 
+
+@pytest.mark.parametrize("law", LAWS, ids=["default law", COMPENSATOR_PREFILTER])
 @pytest.mark.parametrize("name", list(SCENARIOS))
-def test_scenario_meets_its_requirements(results, name):
-    result = results(name)
+def test_scenario_meets_its_requirements(results, name, law):
+    result = results(name, law)
     assert result.complete, result.error
     requirements = SCENARIOS[name].requirements(result)
     print()
     for r in requirements:
-        print(f"{name}: {r.name}: {r.value:.4g} {r.unit} ({r.comparison} {r.limit:.4g})")
+        print(f"{name} ({law or 'default'}): {r.name}: {r.value:.4g} {r.unit} ({r.comparison} {r.limit:.4g})")
     failed = [
         f"{r.name}: {r.value:.4g} {r.unit}, limit {r.comparison} {r.limit:.4g}" for r in requirements if not r.passed
     ]
     assert not failed, "; ".join(failed)
 
 
+@pytest.mark.parametrize("law", LAWS, ids=["default law", COMPENSATOR_PREFILTER])
 @pytest.mark.parametrize("name", list(SCENARIOS))
-def test_no_sensor_fault_is_detected_in_the_papers_scenarios(results, name):
-    result = results(name)
+def test_no_sensor_fault_is_detected_in_the_papers_scenarios(results, name, law):
+    result = results(name, law)
     assert result["autopilot.sensor_fault"].max() == 0
     assert result["autopilot.holding"].max() == 0
     assert not [line for line in result.log if "sensor fault" in line]
