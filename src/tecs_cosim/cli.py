@@ -481,6 +481,25 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
+def compare_laws(args: argparse.Namespace) -> int:
+    """Fly the tuning steps with both control laws; print their figures, draw Fig. 4 with both."""
+    from .compare_laws import STEPS, compare_laws, figure_path
+
+    for name in STEPS:
+        _target(name, args.dist)
+    writable_folder(args.out)
+    writable_files(*(figure_path(args.out, name) for name in STEPS))
+    rows = compare_laws(args.dist, args.out, args.step)
+    width = max(len(r.name) for _, _, requirements in rows for r in requirements)
+    print(f"{'scenario':<14} {'law':<22} {'requirement':<{width}} {'measured':>12}")
+    for name, law, requirements in rows:
+        for r in requirements:
+            value = f"{r.value:.4g}" if math.isfinite(r.value) else "never"
+            print(f"{name:<14} {law:<22} {r.name:<{width}} {value:>8} {r.unit}")
+    print("figures:", ", ".join(str(figure_path(args.out, name)) for name in STEPS))
+    return 0
+
+
 def list_scenarios(args: argparse.Namespace) -> int:
     from .scenarios import SCENARIOS
 
@@ -626,6 +645,18 @@ def build_parser() -> argparse.ArgumentParser:
         "override a parameter after the SSD's bindings, e.g. --set autopilot.k_h=0.02",
     )
     run_p.set_defaults(func=run)
+
+    laws_p = commands.add_parser(
+        "compare-laws",
+        help="fly the tuning steps with both control laws (the autopilot's parameter law) and draw Fig. 4 with both",
+        description="Run airspeed-step and altitude-step once per control law (--set autopilot.law=...), print "
+        "their requirement figures side by side and write <out>/<scenario>-laws.png: the paper's Fig. 4 with both "
+        "laws overlaid.",
+    )
+    laws_p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    laws_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    laws_p.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
+    laws_p.set_defaults(func=compare_laws)
 
     list_p = commands.add_parser("list", help="list the scenarios", description="List the scenarios.")
     list_p.set_defaults(func=list_scenarios)

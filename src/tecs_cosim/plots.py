@@ -57,27 +57,35 @@ def _energy_rates(result):
 
 def plot_step(result, path: Path, title: str) -> None:
     """Paper Fig. 4: airspeed, altitude, energy rates, throttle and elevator of a tuning step."""
-    t = result["time"]
-    e_dot, l_dot = _energy_rates(result)
+    plot_steps({"": result}, path, title)
+
+
+def plot_steps(results: dict, path: Path, title: str) -> None:
+    """Paper Fig. 4 of one tuning step flown several ways (label -> result; one unlabelled result:
+    the plot of `plot_step`), overlaid: the setpoint of the first, then each result's airspeed,
+    altitude, energy rates, throttle and elevator."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    ax = axes[0, 0]
-    ax.plot(t, result["aircraft.true_airspeed"], label="V")
-    ax.plot(t, result["setpoints.airspeed_setpoint"], "--", label="setpoint")
-    ax.set_ylabel("true airspeed [m/s]")
-    ax = axes[0, 1]
-    ax.plot(t, result["aircraft.altitude"], label="h")
-    ax.plot(t, result["setpoints.altitude_setpoint"], "--", label="setpoint")
-    ax.set_ylabel("altitude [m]")
-    ax = axes[1, 0]
-    ax.plot(t, e_dot, label="Ė = V̇/g + γ")
-    ax.plot(t, l_dot, label="L̇ = V̇/g - γ")
-    ax.set_ylabel("specific energy rates [1]")
-    ax = axes[1, 1]
-    ax.plot(t, result["aircraft.throttle"], label="throttle [1]")
-    ax2 = ax.twinx()
-    ax2.plot(t, np.degrees(result["aircraft.elevator"]), color="C3", label="elevator [deg]")
-    ax2.set_ylabel("elevator [deg]", color="C3")
-    ax.set_ylabel("throttle [1]")
+    first = next(iter(results.values()))
+    for ax, name in ((axes[0, 0], "airspeed"), (axes[0, 1], "altitude")):
+        ax.plot(first["time"], first[f"setpoints.{name}_setpoint"], "k--", lw=0.8, label="setpoint")
+    ax_elevator = axes[1, 1].twinx()
+    for k, (label, result) in enumerate(results.items()):
+        t, suffix = result["time"], f" ({label})" if label else ""
+        solid, dashed = {"color": f"C{2 * k}"}, {"color": f"C{2 * k + 1}"}
+        e_dot, l_dot = _energy_rates(result)
+        axes[0, 0].plot(t, result["aircraft.true_airspeed"], label=f"V{suffix}", **solid)
+        axes[0, 1].plot(t, result["aircraft.altitude"], label=f"h{suffix}", **solid)
+        axes[1, 0].plot(t, e_dot, label=f"Ė = V̇/g + γ{suffix}", **solid)
+        axes[1, 0].plot(t, l_dot, label=f"L̇ = V̇/g - γ{suffix}", **dashed)
+        axes[1, 1].plot(t, result["aircraft.throttle"], label=f"throttle [1]{suffix}", **solid)
+        elevator = np.degrees(result["aircraft.elevator"])
+        ax_elevator.plot(t, elevator, ls=":" if label else "-", label=f"elevator [deg]{suffix}", **dashed)
+    axes[0, 0].set_ylabel("true airspeed [m/s]")
+    axes[0, 1].set_ylabel("altitude [m]")
+    axes[1, 0].set_ylabel("specific energy rates [1]")
+    axes[1, 1].set_ylabel("throttle [1]")
+    ax_elevator.set_ylabel("elevator [deg]")
+    ax_elevator.legend(loc="lower right", fontsize=8)
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
