@@ -437,6 +437,9 @@ def test_set_values_are_parsed_strictly():
             cli._parse_assignment(text)
     assert cli._parse_assignment(" aircraft.fuel_burn = True ") == ("aircraft.fuel_burn", True)
     assert cli._parse_assignment("autopilot.k_h=2e-2") == ("autopilot.k_h", 0.02)
+    # a String parameter of the contract takes text
+    assert cli._parse_assignment("autopilot.law=compensator-prefilter") == ("autopilot.law", "compensator-prefilter")
+    assert cli._parse_assignment("aircraft.aircraft=737") == ("aircraft.aircraft", "737")
 
 
 def test_typed_values_from_a_parameter_set_are_checked(fmu_dir):

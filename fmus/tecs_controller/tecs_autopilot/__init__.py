@@ -2,7 +2,8 @@
 
 `controller.Autopilot` composes `tecs_core` (outer loop, energy channels), `priority` (SoECP and
 PoECP), `inner_loops` (scheduled throttle and pitch controllers), `schedule` (the gain table),
-`monitor` (sensor fault detection) and `profile` (an airframe's data).
+`monitor` (sensor fault detection) and `profile` (an airframe's data); `fast_law`, when selected,
+replaces the paper's outer loop and core gains (the compensator-prefilter law).
 """
 
 from .controller import Autopilot
