@@ -27,7 +27,18 @@ from .inner_loops import PitchLoop, ThrottleLoop
 from .monitor import SensorMonitor
 from .priority import floor_protection, pitch_channel_signals, protected_path, select_mode
 from .schedule import GainSchedule
-from .signals import FAULT_BIT, G0, NORMAL, Commands, Limits, Measurement, SensorLimits, Setpoint, TecsGains
+from .signals import (
+    ALTITUDE_PROTECTION,
+    FAULT_BIT,
+    G0,
+    NORMAL,
+    Commands,
+    Limits,
+    Measurement,
+    SensorLimits,
+    Setpoint,
+    TecsGains,
+)
 from .tecs_core import EnergyChannel, clamp, outer_loop
 
 # the estimated signals that switch an inner loop's feedback (max_thrust: the thrust command's clamp)
@@ -56,8 +67,9 @@ class Autopilot:
         Physical range (low, high) of each measured signal, SI (default `signals.PHYSICAL_RANGES`;
         an aircraft profile's, `AircraftProfile.physical_ranges`).
     law : CompensatorPrefilter, optional
-        The compensator-prefilter law (its outer loop and core gains replace the paper's; `gains`
-        then gives K_ECP only); None: the paper's law.
+        The compensator-prefilter law: its outer loop replaces the paper's, and its core gains the
+        paper's in NORMAL (the priority modes and protections fly `gains`, with which they were
+        designed); None: the paper's law.
     """
 
     def __init__(
@@ -72,7 +84,8 @@ class Autopilot:
     ):
         self.schedule, self.limits = schedule, limits
         self.law = law  # None: the paper's outer loop; else the compensator-prefilter law (fast_law.py)
-        self.gains = gains if law is None else law.gains.core(gains)
+        self.gains = gains if law is None else law.gains.core(gains)  # the core's in NORMAL
+        self.priority_gains = gains  # the core's in the priority modes (the paper's, under either law)
         self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
         self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
         self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates
@@ -131,6 +144,10 @@ class Autopilot:
         self.sources = 0
         self.monitor.start(m)
 
+    def core_gains(self, mode: int) -> TecsGains:
+        """The TECS core's gains in a control priority mode."""
+        return self.priority_gains if mode == ALTITUDE_PROTECTION else self.gains
+
     def _start_law(self, m: Measurement) -> None:
         """The compensator-prefilter law's references start at the aircraft's state."""
         if self.law is not None:
@@ -161,7 +178,7 @@ class Autopilot:
         self.spacing = dt
         mon = self.monitor
         m = mon.used
-        k, lim, last = self.gains, self.limits, self.last
+        k, lim, last = self.core_gains(self.mode), self.limits, self.last
         inner = self.schedule.at(m.true_airspeed, m.altitude)
         held = self.held
         sources = mon.faults & _ESTIMATED_INNER
@@ -212,7 +229,13 @@ class Autopilot:
             if mode != self.mode:
                 _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
                 _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-                self.pitch_channel.transfer(old, new, k.k_ep)
+                if self.law is None:
+                    self.pitch_channel.transfer(old, new, k.k_ep)
+                else:  # the gains may change with the mode: u = K_P x + I continues
+                    k_new = self.core_gains(mode)
+                    self.pitch_channel.transfer(old, new, k.k_ep, k_new.k_ep)
+                    self.thrust_channel.transfer(accel + gamma, accel + gamma, k.k_tp, k_new.k_tp)
+                    k = k_new
                 self.mode = mode
 
             energy_c = accel_c + gamma_c

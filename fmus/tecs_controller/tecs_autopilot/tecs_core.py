@@ -57,9 +57,13 @@ class EnergyChannel:
         if not keep_flags:
             self.at_upper = self.at_lower = False
 
-    def transfer(self, old_feedback: float, new_feedback: float, k_p: float) -> None:
-        """Change the feedback signal without a jump in u (bumpless mode switch)."""
-        self.integral += k_p * (old_feedback - new_feedback)
+    def transfer(self, old_feedback: float, new_feedback: float, k_p: float, new_k_p: float | None = None) -> None:
+        """Change the feedback signal (and the proportional gain to new_k_p, if given) without a jump
+        in u (bumpless mode switch)."""
+        if new_k_p is None:
+            self.integral += k_p * (old_feedback - new_feedback)
+        else:
+            self.integral += k_p * old_feedback - new_k_p * new_feedback
 
     def update(self, dt: float, command: float, feedback: float, k_p: float, k_i: float, lo: float, hi: float) -> float:
         proportional = k_p * feedback
