@@ -176,3 +176,24 @@ def test_a_profile_without_the_fast_law_has_none_and_a_bad_one_is_refused():
             AircraftProfile({**table, "fast_law": {**table["fast_law"], name: value}})
     with pytest.raises(ValueError, match="missing"):
         AircraftProfile({**table, "fast_law": {"k_tp": -1.0}})
+
+
+def test_the_altitude_protection_flies_the_papers_core_and_the_switch_is_bumpless():
+    """Under the fast law NORMAL, SoECP and PoECP fly its core gains and the altitude protection the
+    paper's (its pitch loop's margins with the fast core fail at 60-70 m/s); u = K_P x + I is
+    continuous when the gain and the feedback change together."""
+    from tecs_autopilot import ALTITUDE_PROTECTION, NORMAL, PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR
+    from tecs_autopilot.tecs_core import EnergyChannel
+
+    profile = AircraftProfile.load(PROFILE_PATH)
+    law = CompensatorPrefilter(profile.fast_law)
+    autopilot = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits(), law=law)
+    for mode in (NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR):
+        assert autopilot.core_gains(mode).k_ep == profile.fast_law.k_ep
+    assert autopilot.core_gains(ALTITUDE_PROTECTION) == TecsGains()
+    paper = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits())
+    assert all(paper.core_gains(mode) == TecsGains() for mode in (NORMAL, ALTITUDE_PROTECTION))
+    channel = EnergyChannel()
+    channel.engage(0.3, 0.01, -1.25)
+    channel.transfer(0.01, 0.04, -1.25, -0.65)
+    assert -0.65 * 0.04 + channel.integral == pytest.approx(0.3, abs=1e-15)
