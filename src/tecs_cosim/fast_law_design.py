@@ -16,12 +16,11 @@ aircraft on the reference. The design fixes them in this order:
 3. core: its proportional gain (on the feedback) is the largest of PROPORTIONAL_GAINS whose loops,
    thrust on the energy rate and pitch on the distribution rate, both keep the phase and gain
    margins of the inner-loop design (45 deg, 6 dB) on the plant's linear model with the inner
-   loops closed and the sampled loop's delay, in every control priority mode: the altitude
-   protection flies the pitch channel on PROTECTION_GAIN gamma, PROTECTION_GAIN / 2 times the
-   loop gain of the others (`priority.py`), so the pitch loop is checked at that gain too (a first
-   design checked only the normal mode; its K_P = -2.75 kept 6.2 dB there, and under the
-   protection the pitch loop oscillated and a hostile descent to the floor stalled). The integral
-   gain then follows from tau_E. The two
+   loops closed and the sampled loop's delay, the pitch loop also at PITCH_GAIN_RESERVE times its
+   gain: the pitch loop's gain grows away from the design point toward low speed (at 60 m/s near
+   sea level K_P = -1.25 keeps 3.7 dB), and a first design without the reserve (K_P = -2.75,
+   6.2 dB at the design point) oscillated and stalled in a hostile descent to the floor. The
+   integral gain then follows from tau_E. The two
    channels take the same gains: the pitch normalization of the gain schedule already gives them
    the same loop gain, and identical channels keep a speed step off the path and an altitude step
    off the speed (the paper's decoupling).
@@ -29,7 +28,7 @@ aircraft on the reference. The design fixes them in this order:
 A stiffer core (larger |K_P|) rejects better what couples the two channels (the drag's change
 with speed, the phugoid): measured at the paper's point, the altitude deviation in the +2 m/s step
 fell from 0.64 m at K_P = -1.5 to 0.37 m at K_P = -3 with the same tau_E (closed-loop flights
-in-process); the margins of the protection's pitch loop are what bound it.
+in-process); the pitch loop's reserve is what bounds it.
 """
 
 from __future__ import annotations
@@ -41,7 +40,6 @@ import control
 import numpy as np
 
 from tecs_autopilot.fast_law import FastLawGains
-from tecs_autopilot.priority import PROTECTION_GAIN
 from tecs_autopilot.signals import G0
 
 from .design_plant import DesignPlant
@@ -50,6 +48,7 @@ from .gain_design import MIN_GAIN_MARGIN, MIN_PHASE_MARGIN, closed_inner_loops, 
 SETTLING_TARGET = 30.0  # 5 % settling time of the reference's step response [s]
 SETTLING_PRODUCT = 4.744  # w t where (1 + w t) exp(-w t) = 0.05 [1]
 OUTER_POLE_RATIO = 2.0  # the outer loop's double pole, a multiple of the prefilter's frequency [1]
+PITCH_GAIN_RESERVE = 2.0  # the pitch loop keeps its margins at this multiple of its gain [1]
 PROPORTIONAL_GAINS = tuple(round(0.25 * k, 2) for k in range(2, 13))  # |K_P| tried: 0.5 to 3 [1]
 SAMPLE_TIME = 0.02  # the control step [s]; the loop's delay is 1.5 steps (one step, half a hold)
 _OMEGA = np.logspace(-3, 2, 1500)  # [rad/s]
@@ -112,7 +111,7 @@ def design_fast_law(plant: DesignPlant, altitude: float, airspeed: float) -> dic
     tau_e = 1.0 / (2.0 * OUTER_POLE_RATIO * w)
     chosen = None
     energy, distribution = responses
-    loops = (energy, distribution, distribution * PROTECTION_GAIN / 2.0)  # the last: the protection's
+    loops = (energy, distribution, distribution * PITCH_GAIN_RESERVE)
     for k_p in PROPORTIONAL_GAINS:
         k_i = (1.0 + k_p) / tau_e
         margins = [core_margins(r, -k_p, k_i) for r in loops]
@@ -130,14 +129,15 @@ def design_fast_law(plant: DesignPlant, altitude: float, airspeed: float) -> dic
             "outer_pole_ratio": OUTER_POLE_RATIO,
             "min_phase_margin_deg": MIN_PHASE_MARGIN,
             "min_gain_margin_db": MIN_GAIN_MARGIN,
+            "pitch_gain_reserve": PITCH_GAIN_RESERVE,
         },
         "achieved": {
             "energy_phase_margin_deg": margins[0][0],
             "energy_gain_margin_db": margins[0][1] if math.isfinite(margins[0][1]) else None,
             "distribution_phase_margin_deg": margins[1][0],
             "distribution_gain_margin_db": margins[1][1] if math.isfinite(margins[1][1]) else None,
-            "protection_phase_margin_deg": margins[2][0],
-            "protection_gain_margin_db": margins[2][1] if math.isfinite(margins[2][1]) else None,
+            "distribution_reserve_phase_margin_deg": margins[2][0],
+            "distribution_reserve_gain_margin_db": margins[2][1] if math.isfinite(margins[2][1]) else None,
             "core_time_constant_s": tau_e,
         },
     }

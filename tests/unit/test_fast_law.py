@@ -161,7 +161,7 @@ def test_the_profiles_fast_law_is_the_designs():
         assert committed[name] == pytest.approx(designed[name], rel=1e-9), name
     assert committed["designed_at"]["mass"] == DEFAULT_MASS
     achieved, targets = designed["achieved"], designed["targets"]
-    for loop in ("energy", "distribution", "protection"):
+    for loop in ("energy", "distribution", "distribution_reserve"):
         assert achieved[f"{loop}_phase_margin_deg"] >= targets["min_phase_margin_deg"], loop
         gain_margin = achieved[f"{loop}_gain_margin_db"]
         assert gain_margin is None or gain_margin >= targets["min_gain_margin_db"], loop
@@ -178,10 +178,10 @@ def test_a_profile_without_the_fast_law_has_none_and_a_bad_one_is_refused():
         AircraftProfile({**table, "fast_law": {"k_tp": -1.0}})
 
 
-def test_the_altitude_protection_flies_the_papers_core_and_the_switch_is_bumpless():
-    """Under the fast law NORMAL, SoECP and PoECP fly its core gains and the altitude protection the
-    paper's (its pitch loop's margins with the fast core fail at 60-70 m/s); u = K_P x + I is
-    continuous when the gain and the feedback change together."""
+def test_the_altitude_protection_halves_the_pitch_channel_and_the_switch_is_bumpless():
+    """Under the fast law NORMAL, SoECP and PoECP fly its core gains, the altitude protection its
+    pitch channel's halved (the protection doubles that channel's feedback: the loop gain stays
+    NORMAL's); u = K_P x + I is continuous when the gain and the feedback change together."""
     from tecs_autopilot import ALTITUDE_PROTECTION, NORMAL, PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR
     from tecs_autopilot.tecs_core import EnergyChannel
 
@@ -190,7 +190,9 @@ def test_the_altitude_protection_flies_the_papers_core_and_the_switch_is_bumples
     autopilot = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits(), law=law)
     for mode in (NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR):
         assert autopilot.core_gains(mode).k_ep == profile.fast_law.k_ep
-    assert autopilot.core_gains(ALTITUDE_PROTECTION) == TecsGains()
+    protected = autopilot.core_gains(ALTITUDE_PROTECTION)
+    assert (protected.k_ep, protected.k_ei) == (profile.fast_law.k_ep / 2.0, profile.fast_law.k_ei / 2.0)
+    assert (protected.k_tp, protected.k_ti) == (profile.fast_law.k_tp, profile.fast_law.k_ti)
     paper = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits())
     assert all(paper.core_gains(mode) == TecsGains() for mode in (NORMAL, ALTITUDE_PROTECTION))
     channel = EnergyChannel()

@@ -85,7 +85,7 @@ class Autopilot:
         self.schedule, self.limits = schedule, limits
         self.law = law  # None: the paper's outer loop; else the compensator-prefilter law (fast_law.py)
         self.gains = gains if law is None else law.gains.core(gains)  # the core's in NORMAL
-        self.priority_gains = gains  # the core's in the priority modes (the paper's, under either law)
+        self.priority_gains = gains if law is None else law.gains.protection(gains)  # the core's in ALTITUDE_PROTECTION
         self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
         self.held = [False, False, False]  # the core, the pitch loop, the throttle loop; True: resume bumpless
         self.sources = 0  # which of the signals in _ESTIMATED_INNER are flown on estimates

@@ -69,6 +69,12 @@ class FastLawGains:
         """The TecsGains the core flies with under this law (K_ECP from `paper`)."""
         return TecsGains(self.k_tp, self.k_ti, self.k_ep, self.k_ei, self.k_h, self.k_v, paper.k_ecp)
 
+    def protection(self, paper: TecsGains) -> TecsGains:
+        """The TecsGains the core flies with under the altitude protection: the pitch channel's
+        halved, so that its loop gain is NORMAL's (the protection doubles the pitch channel's
+        feedback, `priority.PROTECTION_GAIN`)."""
+        return TecsGains(self.k_tp, self.k_ti, self.k_ep / 2.0, self.k_ei / 2.0, self.k_h, self.k_v, paper.k_ecp)
+
 
 class ReferenceModel:
     """A critically damped second-order reference r'' = w^2 (x_c - r) - 2 w r', its rate limited
