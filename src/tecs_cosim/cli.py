@@ -281,13 +281,30 @@ def build_autopilot(args: argparse.Namespace) -> int:
 
 
 def design_climb(args: argparse.Namespace) -> int:
-    """Compute the best-rate-of-climb table of the SetpointSchedule's climb mode."""
+    """Compute the minimum-time-to-climb table of the SetpointSchedule's climb mode."""
     from .climb_design import design_climb_table, write_table
 
     out = _design_out(args, CLIMB_TABLE_IN_CHECKOUT)
     table = design_climb_table()
     write_table(table, out)
     print(f"wrote {out}: {len(table['altitudes'])} altitudes x {len(table['masses'])} masses")
+    return 0
+
+
+def calibrate(args: argparse.Namespace) -> int:
+    """Print the plant's figures against the published ones; with --fit, fit the factors anew."""
+    from .calibration import FACTORS, fit, report, with_factors
+
+    print("the committed aircraft data (citation_plant/data.py):")
+    print(report())
+    if not args.fit:
+        return 0
+    print("fitting the factors by least squares (a few minutes)...")
+    fitted = fit(verbose=args.verbose)
+    print("fitted (copy into citation_plant/data.py to adopt them):")
+    for factor in FACTORS:
+        print(f"  {factor.name} = {fitted[factor.name]:.6g}  [{factor.low}, {factor.high}]: {factor.source}")
+    print(report(with_factors(fitted)))
     return 0
 
 
@@ -527,6 +544,21 @@ def build(args: argparse.Namespace) -> int:
     return 0
 
 
+def build_container(args: argparse.Namespace) -> int:
+    """Build the closed-loop FMU of a scenario or of any SSP package."""
+    from .container_build import build_container as build
+
+    _, ssp = _target(args.target, args.dist)
+    writable_folder(args.dest, "--dest")
+    try:
+        fmu = build(ssp, args.dest, args.step)
+    except RunError as error:
+        _print_error(f"{args.target}: {message(error)}")
+        return EXIT_BAD_INPUT
+    print(f"built {fmu}")
+    return 0
+
+
 def host_env(args: argparse.Namespace) -> int:
     from .host_env import shell_lines
 
@@ -617,11 +649,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     climb = commands.add_parser(
         "design-climb",
-        help="compute the best-rate-of-climb speed table of the SetpointSchedule FMU",
-        description="Best-rate-of-climb speed per altitude and mass from full-throttle steady-climb trims.",
+        help="compute the minimum-time-to-climb speed table of the SetpointSchedule FMU",
+        description="Minimum-time-to-climb speed per altitude and mass (energy-height method, full-throttle trims),"
+        " the minimum-drag speed where the final zoom ends, and the zoom margin.",
     )
     climb.add_argument("--out", type=Path, help=_design_out_help(CLIMB_TABLE_IN_CHECKOUT))
     climb.set_defaults(func=design_climb)
+
+    calibrate_p = commands.add_parser(
+        "calibrate",
+        help="the plant against the published Citation II figures; --fit refits the calibration factors",
+        description="Measure the plant's sea-level climb, service ceiling and fastest level flight with both "
+        "engines and with one (steady-flight trims, 6033 kg, ISA) against the published figures and their "
+        "tolerances; with --fit, fit the calibration factors by bounded least squares and print them.",
+    )
+    calibrate_p.add_argument("--fit", action="store_true", help="refit the factors (a few minutes)")
+    calibrate_p.add_argument("--verbose", action="store_true", help="print every evaluation of the fit")
+    calibrate_p.set_defaults(func=calibrate)
 
     run_p = commands.add_parser(
         "run",
@@ -671,12 +715,27 @@ def build_parser() -> argparse.ArgumentParser:
 
     build_p = commands.add_parser(
         "build",
-        help="build the three FMUs and one SSP package per scenario",
-        description="Build Aircraft3DoF.fmu, TecsController.fmu, SetpointSchedule.fmu and <scenario>.ssp "
-        "for every scenario from the installed package's FMU sources (what python build_fmus.py does).",
+        help="build the FMUs, one SSP package and one closed-loop FMU per scenario",
+        description="Build Aircraft3DoF.fmu, TecsController.fmu, SetpointSchedule.fmu, JSBSimAircraft.fmu, "
+        "<scenario>.ssp and its closed loop as one FMU (build-container: <scenario>.fmu, with - written _) for "
+        "every scenario from the installed package's FMU sources (what python build_fmus.py does).",
     )
     build_p.add_argument("--dest", type=Path, default=DEFAULT_DIST, help="output folder (default: dist)")
     build_p.set_defaults(func=build)
+
+    container_p = commands.add_parser(
+        "build-container",
+        help="build the closed loop of a scenario or of any SSP package as one FMU",
+        description="Build <dest>/<name>.fmu (the package's file name as a C identifier, e.g. airspeed_step.fmu): "
+        "an FMI 2.0 co-simulation FMU holding the package's FMUs, wired by its connections and stepped in "
+        "the SSD's order at --step, as the runner does. Outputs and parameters are named "
+        "<component>.<variable>; the parameters' start values are the package's bindings.",
+    )
+    container_p.add_argument("target", help="scenario name (see `tecs-cosim list`) or path of an .ssp file")
+    container_p.add_argument("--dest", type=Path, default=DEFAULT_DIST, help="output folder (default: dist)")
+    container_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    container_p.add_argument("--step", type=float, default=0.02, help="the container's step [s] (default 0.02)")
+    container_p.set_defaults(func=build_container)
 
     env_p = commands.add_parser(
         "host-env",

@@ -242,3 +242,122 @@ def test_fixed_parameter_set_after_initialization_is_ignored_with_an_error(insta
     assert any("[ERROR]" in line and "initial_altitude" in line for line in plant.log)
     assert plant.get("initial_altitude") == [7000.0]
     assert plant.step() == 0
+
+
+@pytest.mark.parametrize("engines", [2, 1])
+def test_published_climb_figures_through_the_fmu(instance, engines):
+    """The FMU trimmed at the in-process best sea-level climb (6033 kg) needs full throttle and holds
+    that climb rate; the in-process figure is checked against the published one in
+    tests/unit/test_performance.py (bound: the calibration target, 5 % / 10 %)."""
+    from dataclasses import replace
+
+    from citation_plant import CITATION_II
+    from citation_plant.performance import best_climb
+    from tecs_cosim.calibration import GROSS_MASS, TARGETS
+
+    data = replace(CITATION_II, engines_operating=engines)
+    climb = best_climb(data, 0.0, GROSS_MASS)
+    target = TARGETS[0] if engines == 2 else TARGETS[3]
+    assert abs(climb.climb_rate - target.published) <= target.tolerance
+    plant = instance(
+        initial_altitude=0.0,
+        initial_airspeed=climb.true_airspeed,
+        initial_mass=GROSS_MASS,
+        initial_flight_path_angle=math.asin(climb.climb_rate / climb.true_airspeed),
+        engines_operating=engines,
+    )
+    assert plant.get("trim_throttle")[0] == pytest.approx(1.0, abs=1e-6)
+    assert plant.get("climb_rate")[0] == pytest.approx(climb.climb_rate, rel=1e-9)
+    for _ in range(50):  # 1 s at the trim commands
+        assert plant.step() == 0
+    rate, speed = plant.get("climb_rate", "true_airspeed")
+    # The climb thins the air: about 0.0013 (m/s)/m at sea level over the 17 m climbed, 0.02 m/s;
+    # 0.05 m/s leaves twice that.
+    assert rate == pytest.approx(climb.climb_rate, abs=0.05)
+    assert speed == pytest.approx(climb.true_airspeed, abs=0.05)
+
+
+def test_engines_operating_other_than_two_or_one_refuses_to_start(instance):
+    plant = instance(engines_operating=3)
+    assert plant.step() == DISCARD
+    assert any("engines_operating = 3" in line for line in plant.log), plant.log
+
+
+def test_engine_failure_in_flight_through_the_fmu(instance):
+    """One engine fails at the communication point nearest engine_failure_time: the flight from there
+    is the in-process one with fail_engine() at that step (the run-down, the windmilling and the
+    rudder trim drag included), it is logged once, and a state saved before the failure flies it
+    again after a restore."""
+    plant = instance(engine_failure_time=0.5)
+    reference = Aircraft()
+    names = list(reference.outputs())
+    trim = reference.trim_point
+    saved = None
+    for k in range(200):  # 4 s at the trim commands; the step from 0.5 s flies one engine
+        if k == 10:
+            saved = plant.slave.getFMUstate(), plant.time
+        if k == 25:
+            assert reference.fail_engine()
+        assert plant.step() == 0
+        reference.step(0.02, trim.elevator, trim.throttle)
+        assert plant.get(*names) == list(reference.outputs().values())
+    assert reference.data.engines_operating == 1
+    assert sum("one engine failed" in line for line in plant.log) == 1, plant.log
+    after = plant.get(*names)
+    plant.slave.setFMUstate(saved[0])
+    plant.time = saved[1]
+    for _ in range(190):
+        assert plant.step() == 0
+    assert plant.get(*names) == after
+
+
+def test_no_engine_failure_by_default(instance):
+    plant = instance()
+    reference = Aircraft()
+    for _ in range(100):
+        assert plant.step() == 0
+        reference.step(0.02, reference.trim_point.elevator, reference.trim_point.throttle)
+    assert plant.get("max_thrust") == [reference.outputs()["max_thrust"]]
+
+
+@pytest.mark.parametrize(
+    "engines",
+    [2, pytest.param(1, marks=pytest.mark.xfail(strict=True, reason="one-engine ceiling 6332 m, published 7681 m"))],
+)
+def test_published_ceiling_through_the_fmu(instance, engines):
+    """At the in-process service ceiling (100 ft/min at the best climb speed, 6033 kg) the FMU
+    trims at full throttle; that ceiling is within its calibration target (300 m / 500 m) of the
+    published one."""
+    from dataclasses import replace
+
+    from citation_plant import CITATION_II
+    from citation_plant.performance import SERVICE_CEILING_CLIMB_RATE, best_climb, service_ceiling
+    from tecs_cosim.calibration import GROSS_MASS, TARGETS
+
+    data = replace(CITATION_II, engines_operating=engines)
+    ceiling = service_ceiling(data, GROSS_MASS)
+    climb = best_climb(data, ceiling, GROSS_MASS)
+    plant = instance(
+        initial_altitude=ceiling,
+        initial_airspeed=climb.true_airspeed,
+        initial_mass=GROSS_MASS,
+        initial_flight_path_angle=math.asin(SERVICE_CEILING_CLIMB_RATE / climb.true_airspeed),
+        engines_operating=engines,
+    )
+    # the ceiling's root search stops within 1 m: 1 m of height is 5e-4 of throttle there
+    assert plant.get("trim_throttle")[0] == pytest.approx(1.0, abs=1e-3)
+    target = TARGETS[1] if engines == 2 else TARGETS[4]
+    assert abs(ceiling - target.published) <= target.tolerance
+
+
+def test_published_fastest_level_flight_through_the_fmu(instance):
+    """At the in-process fastest level flight (6033 kg) the FMU trims level at full throttle; that
+    speed is within 3 % of the published cruise speed."""
+    from citation_plant import CITATION_II
+    from citation_plant.performance import fastest_level_flight
+    from tecs_cosim.calibration import GROSS_MASS, TARGETS
+
+    altitude, speed = fastest_level_flight(CITATION_II, GROSS_MASS)
+    plant = instance(initial_altitude=altitude, initial_airspeed=speed, initial_mass=GROSS_MASS)
+    assert plant.get("trim_throttle")[0] == pytest.approx(1.0, abs=1e-3)
+    assert abs(speed - TARGETS[2].published) <= TARGETS[2].tolerance

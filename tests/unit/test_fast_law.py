@@ -189,12 +189,12 @@ def test_the_altitude_protection_halves_the_pitch_channel_and_the_switch_is_bump
     law = CompensatorPrefilter(profile.fast_law)
     autopilot = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits(), law=law)
     for mode in (NORMAL, SPEED_ON_ELEVATOR, PATH_ON_ELEVATOR):
-        assert autopilot.core_gains(mode).k_ep == profile.fast_law.k_ep
-    protected = autopilot.core_gains(ALTITUDE_PROTECTION)
+        assert autopilot.core.gains_in(mode).k_ep == profile.fast_law.k_ep
+    protected = autopilot.core.gains_in(ALTITUDE_PROTECTION)
     assert (protected.k_ep, protected.k_ei) == (profile.fast_law.k_ep / 2.0, profile.fast_law.k_ei / 2.0)
     assert (protected.k_tp, protected.k_ti) == (profile.fast_law.k_tp, profile.fast_law.k_ti)
     paper = Autopilot(GainSchedule.load(PROFILE_PATH), TecsGains(), Limits())
-    assert all(paper.core_gains(mode) == TecsGains() for mode in (NORMAL, ALTITUDE_PROTECTION))
+    assert all(paper.core.gains_in(mode) == TecsGains() for mode in (NORMAL, ALTITUDE_PROTECTION))
     channel = EnergyChannel()
     channel.engage(0.3, 0.01, -1.25)
     channel.transfer(0.01, 0.04, -1.25, -0.65)
