@@ -13,6 +13,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from tecs_cosim.build import contained_scenarios
 from tecs_cosim.container_build import build_container, container_name
 from tecs_cosim.contract import FMUS
 from tecs_cosim.package import unit_of
@@ -32,14 +33,14 @@ def _container(fmu_dir, scenario: str) -> Path:
     return fmu_dir / f"{container_name(fmu_dir / f'{scenario}.ssp')}.fmu"
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
+@pytest.mark.parametrize("scenario", contained_scenarios())
 def test_the_build_makes_a_container_per_scenario_that_fmpy_validates(fmu_dir, scenario):
     fmu = _container(fmu_dir, scenario)
     assert fmu.is_file()
     assert validate_fmu(str(fmu)) == []
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
+@pytest.mark.parametrize("scenario", contained_scenarios())
 def test_every_variable_has_its_contract_unit_and_a_component_name(fmu_dir, scenario):
     md = read_model_description(str(_container(fmu_dir, scenario)))
     defined = {u.name for u in md.unitDefinitions}
