@@ -6,11 +6,16 @@ from tecs_autopilot.fast_law import COMPENSATOR_PREFILTER
 from tecs_cosim.runner import Runner
 from tecs_cosim.scenarios import SCENARIOS
 
-LAWS = (None, COMPENSATOR_PREFILTER)  # the FMU's default (the paper's), and the faster law
+# every scenario with the FMU's default law (the paper's); the faster law where the autopilot's
+# profile has its gains (the Citation's: the JSBSim jets' profiles have no fast_law)
+CASES = [(name, None) for name in SCENARIOS] + [
+    pytest.param(name, COMPENSATOR_PREFILTER, id=f"{name}-{COMPENSATOR_PREFILTER}")
+    for name, scenario in SCENARIOS.items()
+    if scenario.profile is None
+]
 
 
-@pytest.mark.parametrize("law", LAWS, ids=["default law", COMPENSATOR_PREFILTER])
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize(("name", "law"), CASES)
 def test_scenario_meets_its_requirements(results, name, law):
     result = results(name, law)
     assert result.complete, result.error
@@ -24,8 +29,7 @@ def test_scenario_meets_its_requirements(results, name, law):
     assert not failed, "; ".join(failed)
 
 
-@pytest.mark.parametrize("law", LAWS, ids=["default law", COMPENSATOR_PREFILTER])
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize(("name", "law"), CASES)
 def test_no_sensor_fault_is_detected_in_the_papers_scenarios(results, name, law):
     result = results(name, law)
     assert result["autopilot.sensor_fault"].max() == 0
