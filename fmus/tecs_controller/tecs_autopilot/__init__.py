@@ -4,7 +4,8 @@
 protection), `tecs_core` (outer loop, the core with its energy channels), `priority` (SoECP, PoECP,
 altitude protection), `inner_loops` (scheduled throttle and pitch controllers), `schedule` (the gain
 table) and `profile` (an airframe's data); `parameters` builds it from the FMU's parameters,
-`notes` says what the FMU logs.
+`notes` says what the FMU logs; `fast_law`, when selected, replaces the paper's outer loop and core
+gains (the compensator-prefilter law).
 """
 
 from .controller import Autopilot, Holds
