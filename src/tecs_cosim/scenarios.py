@@ -436,7 +436,7 @@ def _scenarios() -> dict[str, Scenario]:
             ENGINE_FAILURE_END,
             _engine_failure_parameters(),
             _engine_failure_requirements,
-            "none (issue 13)",
+            "none",
             _plot_resilience,
             engine_failure_figures,
         ),
