@@ -36,11 +36,15 @@ class UsageError(Exception):
     """Bad input on the command line (a name, a path, an output folder): exit code 2."""
 
 
-def _parse_assignment(text: str) -> tuple[str, float | bool]:
+def _parse_assignment(text: str) -> tuple[str, float | bool | str]:
+    """NAME=VALUE: a number or true/false, or text for a String parameter of the contract (the
+    autopilot's `law`, the JSBSim plant's `aircraft`)."""
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     value = value.strip()
+    if name.strip().rpartition(".")[2] in _string_parameters():
+        return name.strip(), value
     if value.lower() in ("true", "false"):
         return name.strip(), value.lower() == "true"
     try:
@@ -50,6 +54,13 @@ def _parse_assignment(text: str) -> tuple[str, float | bool]:
     if not math.isfinite(number):
         raise argparse.ArgumentTypeError(f"{text!r}: value is not a finite number")
     return name.strip(), number
+
+
+def _string_parameters() -> set[str]:
+    """The names of the contract's String parameters."""
+    from .contract import FMUS
+
+    return {v.name for variables in FMUS.values() for v in variables if v.type == "String"}
 
 
 def _add_set_option(parser: argparse.ArgumentParser, metavar: str, help_text: str, parse=None) -> None:
@@ -233,6 +244,7 @@ def design_gains(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from .design_plant import IdentificationFailure, TrimFailure
     from .gain_design import TRIMMED, Grid, design_schedule, write_profile
 
     if args.plant is not None:
@@ -272,7 +284,16 @@ def design_gains(args: argparse.Namespace) -> int:
         warnings.simplefilter("ignore")  # python-control's conversions warn about ill-conditioned forms
         try:
             table = design_schedule(plant, grid, name, parameters=dict(args.limit or []), progress=progress)
-        except ValueError as error:
+            fast_law_at = args.fast_law_at
+            if fast_law_at is None and args.plant is None:
+                from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE
+
+                fast_law_at = (DEFAULT_ALTITUDE, DEFAULT_AIRSPEED)
+            if fast_law_at is not None:
+                from .fast_law_design import design_fast_law
+
+                table["fast_law"] = design_fast_law(plant, *fast_law_at)
+        except (ValueError, TrimFailure, IdentificationFailure) as error:
             raise UsageError(str(error)) from error
     seconds = time.perf_counter() - started
     for left_out in table["stall"]["dropped"]:
@@ -301,6 +322,13 @@ def design_gains(args: argparse.Namespace) -> int:
         print(f"  {figure}: {values.min():.2f} .. {values.max():.2f} rad/s")
     k_n = np.array([table["gains"]["pitch_gain"][i][j] for i, j in trimmed])
     print(f"  pitch normalization k_n: {k_n.min():.3f} .. {k_n.max():.3f}")
+    if "fast_law" in table:
+        law, got = table["fast_law"], table["fast_law"]["achieved"]
+        print(
+            f"  compensator-prefilter law: K_P {law['k_tp']:g}, K_I {law['k_ti']:.4g} 1/s, "
+            f"K_h = K_V {law['k_h']:.4g} 1/s, prefilter {law['prefilter_frequency']:.4g} rad/s; core phase margins "
+            f"{got['energy_phase_margin_deg']:.1f} / {got['distribution_phase_margin_deg']:.1f} deg"
+        )
     return 0
 
 
@@ -541,6 +569,25 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
+def compare_laws(args: argparse.Namespace) -> int:
+    """Fly the tuning steps with both control laws; print their figures, draw Fig. 4 with both."""
+    from .compare_laws import STEPS, compare_laws, figure_path
+
+    for name in STEPS:
+        _target(name, args.dist)
+    writable_folder(args.out)
+    writable_files(*(figure_path(args.out, name) for name in STEPS))
+    rows = compare_laws(args.dist, args.out, args.step)
+    width = max(len(r.name) for _, _, requirements in rows for r in requirements)
+    print(f"{'scenario':<14} {'law':<22} {'requirement':<{width}} {'measured':>12}")
+    for name, law, requirements in rows:
+        for r in requirements:
+            value = f"{r.value:.4g}" if math.isfinite(r.value) else "never"
+            print(f"{name:<14} {law:<22} {r.name:<{width}} {value:>8} {r.unit}")
+    print("figures:", ", ".join(str(figure_path(args.out, name)) for name in STEPS))
+    return 0
+
+
 def list_scenarios(args: argparse.Namespace) -> int:
     """`tecs-cosim list`: print each scenario's name, stop time [s], figure and description; exit code 0."""
     from .scenarios import SCENARIOS
@@ -668,6 +715,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="an airframe parameter of the profile, e.g. --limit max_operating_mach=0.82 (repeatable)",
     )
+    design.add_argument(
+        "--fast-law-at",
+        type=float,
+        nargs=2,
+        metavar=("ALTITUDE", "AIRSPEED"),
+        help="design the compensator-prefilter law at this trim [m, m/s] into the profile (default for our "
+        "model: the paper's point, 7000 m / Mach 0.54; for a plant FMU: none, the profile flies the paper's law only)",
+    )
     design.add_argument("--name", help="the profile's name (default: the output file's stem)")
     design.add_argument("--out", type=Path, help=_design_out_help(PROFILE_IN_CHECKOUT) + "; required with --plant")
     design.set_defaults(func=design_gains)
@@ -726,6 +781,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_variant_options(run_p)
     run_p.set_defaults(func=run)
+
+    laws_p = commands.add_parser(
+        "compare-laws",
+        help="fly the tuning steps with both control laws (the autopilot's parameter law) and draw Fig. 4 with both",
+        description="Run airspeed-step and altitude-step once per control law (--set autopilot.law=...), print "
+        "their requirement figures side by side and write <out>/<scenario>-laws.png: the paper's Fig. 4 with both "
+        "laws overlaid.",
+    )
+    laws_p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    laws_p.add_argument("--dist", type=Path, default=DEFAULT_DIST, help="where the scenarios' .ssp files are")
+    laws_p.add_argument("--step", type=float, default=0.02, help="communication step [s] (default 0.02)")
+    laws_p.set_defaults(func=compare_laws)
 
     list_p = commands.add_parser("list", help="list the scenarios", description="List the scenarios.")
     list_p.set_defaults(func=list_scenarios)

@@ -7,7 +7,8 @@ of the `hostile` campaign kind's seed CI_SEED (`hostile_flights.seeded_case`), t
 every run, whatever hypothesis' database or the modules loaded before. The long profile draws new
 cases from the same generator through hypothesis.
 
-A failing case is shrunk by hypothesis and written to `new-case.json` in the test session's
+Both control laws fly every case (the TecsController parameter `law`). A failing case is shrunk
+by hypothesis and written to `new-case-<law>.json` in the test session's
 temporary folder (the failure message gives the path; no test writes into the source tree); copy it
 into `regressions/` under a name that says what it found and `test_regression` replays it from
 then on.
@@ -19,6 +20,7 @@ import pytest
 from hypothesis import Phase, event, example, given, settings
 from strategies import flight_cases
 
+from tecs_autopilot.fast_law import LAWS
 from tecs_cosim.flight_properties import FlightCase, fly, reachable, violations
 from tecs_cosim.hostile_flights import seeded_case
 
@@ -44,17 +46,19 @@ def _with_ci_examples(test):
     return test
 
 
+@pytest.mark.parametrize("law", LAWS)
 @_with_ci_examples
 @given(case=flight_cases())
-def test_hostile_setpoints(case, ssp, tally, failed_cases):
-    result = fly(case, ssp)
+def test_hostile_setpoints(case, law, ssp, tally, failed_cases):
+    result = fly(case, ssp, law=law)
     problems = violations(case, result)
     checked = result.complete and reachable(case, result)
     event(f"{case.label}, reachable final setpoint {'checked' if checked else 'not checked'}")
     tally["flown"] += 1
+    tally[f"law {law}"] += 1
     tally[f"kind {case.label}"] += 1
     tally["reach checked"] += checked
-    saved = failed_cases / "new-case.json"
+    saved = failed_cases / f"new-case-{law}.json"
     if problems:
         # hypothesis replays the shrunk case last: this file ends up holding it
         saved.write_text(case.to_json() + "\n")
@@ -70,8 +74,9 @@ def test_the_short_profile_flies_the_explicit_examples_only():
     assert [c.to_json() for c in CI_CASES] == [seeded_case(CI_SEED, i).to_json() for i in range(CI_FLIGHTS)]
 
 
+@pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("path", sorted(REGRESSIONS.glob("*.json")), ids=lambda p: p.stem)
-def test_regression(path, ssp):
+def test_regression(path, law, ssp):
     case = FlightCase.from_json(path.read_text())
-    problems = violations(case, fly(case, ssp))
+    problems = violations(case, fly(case, ssp, law=law))
     assert not problems, "\n".join(problems)

@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 from .envelope import Envelope, EnvelopeProtection, energy_rate_command
+from .fast_law import CompensatorPrefilter
 from .inner_loops import PitchLoop, ThrottleLoop
 from .monitor import SensorMonitor
 from .notes import step_notes
@@ -87,6 +88,9 @@ class Autopilot:
     physical_ranges : dict, optional
         Physical range (low, high) of each measured signal, SI (default `signals.PHYSICAL_RANGES`;
         an aircraft profile's, `AircraftProfile.physical_ranges`).
+    law : CompensatorPrefilter, optional
+        The compensator-prefilter law (`fast_law.py`): its outer loop replaces the paper's and its
+        core gains the paper's (`gains` then gives K_ECP only); None: the paper's law.
     """
 
     def __init__(
@@ -97,11 +101,16 @@ class Autopilot:
         hold: tuple = (0.0, 0.0),
         sensor_limits: SensorLimits | None = None,
         physical_ranges: dict | None = None,
+        law: CompensatorPrefilter | None = None,
     ):
         self.schedule, self.gains, self.limits = schedule, gains, limits
+        self.law = law
         self.monitor = SensorMonitor(sensor_limits or SensorLimits(), physical_ranges)
         self.protection = EnvelopeProtection(schedule, limits)
-        self.core = TecsCore(gains, limits)
+        if law is None:
+            self.core = TecsCore(gains, limits)
+        else:
+            self.core = TecsCore(law.gains.core(gains), limits, law.gains.protection(gains))
         self.throttle_loop = ThrottleLoop(hold[1])
         self.pitch_loop = PitchLoop(hold[0])
         self.holds = Holds()
@@ -134,6 +143,7 @@ class Autopilot:
 
     def _engage(self, m: Measurement) -> None:
         self.core.engage(m)
+        self._start_law(m)
         self.throttle_loop.engage(m.throttle)
         self.pitch_loop.engage(m.elevator)
         self.protection.floor = False
@@ -141,6 +151,12 @@ class Autopilot:
         self.holds = Holds()
         self.sources = 0
         self.monitor.start(m)
+
+    def _start_law(self, m: Measurement) -> None:
+        """The compensator-prefilter law's references start at the aircraft's state."""
+        if self.law is not None:
+            climb_rate = m.true_airspeed * math.sin(m.flight_path_angle)
+            self.law.start(m.altitude, m.true_airspeed, climb_rate, m.airspeed_rate)
 
     def update(self, dt: float, setpoint: Setpoint, m: Measurement) -> Commands:
         """One control step of `dt` [s] on the setpoints and a measurement; the commands (the
@@ -157,7 +173,7 @@ class Autopilot:
         gains = self.schedule.at(m.true_airspeed, m.altitude)
         if self.monitor.core_ok:
             envelope = self.protection.envelope(setpoint, m)
-            core = self._core(dt, m, envelope, self._outer_loop(m, envelope), gains)
+            core = self._core(dt, m, envelope, self._outer_loop(dt, m, envelope), gains)
         else:  # hold the core: the inner loops fly the last pitch and thrust commands
             self.holds.core = True
             core = self.core.output
@@ -205,20 +221,43 @@ class Autopilot:
             self.sources = sources
         return monitor.used
 
-    def _outer_loop(self, m: Measurement, envelope: Envelope) -> Guidance:
+    def _outer_loop(self, dt: float, m: Measurement, envelope: Envelope) -> Guidance:
         """The outer loop: gamma_c [rad] and (V_dot/g)_c [1] from the setpoints within the envelope,
-        with the altitude protection and the energy rate command (`envelope.py`).
+        with the altitude protection and the energy rate command (`envelope.py`); the paper's, or
+        the compensator-prefilter law's (`fast_law.py`), whose references restart at the aircraft
+        after a held core.
 
         Parameters
         ----------
+        dt : float
+            Step [s].
         m : Measurement
             What the autopilot flies on.
         envelope : Envelope
             The protected envelope and setpoints.
         """
-        gamma_c, accel_c = outer_loop(
-            envelope.altitude_command, envelope.airspeed_command, m.altitude, m.true_airspeed, self.gains, self.limits
-        )
+        if self.law is None:
+            gamma_c, accel_c = outer_loop(
+                envelope.altitude_command,
+                envelope.airspeed_command,
+                m.altitude,
+                m.true_airspeed,
+                self.gains,
+                self.limits,
+            )
+        else:
+            if self.holds.core:
+                self._start_law(m)
+            speed_range = (envelope.min_airspeed, envelope.max_airspeed)
+            gamma_c, accel_c = self.law.outer_loop(
+                dt,
+                envelope.altitude_command,
+                envelope.airspeed_command,
+                m.altitude,
+                m.true_airspeed,
+                speed_range,
+                self.limits,
+            )
         gamma_c, protected, path_floor = self.protection.protect_path(gamma_c, envelope, m)
         energy_rate = energy_rate_command(accel_c, gamma_c, envelope)
         return _new(Guidance, (gamma_c, accel_c, energy_rate, path_floor, protected))
@@ -303,6 +342,7 @@ class Autopilot:
             "sources": self.sources,
             "spacing": self.spacing,
             "monitor": self.monitor.get_state(),
+            "law": None if self.law is None else self.law.state(),
         }
 
     def set_state(self, s: dict) -> None:
@@ -317,6 +357,8 @@ class Autopilot:
         self.holds = Holds(*s["holds"])
         self.sources, self.spacing = s["sources"], s["spacing"]
         self.monitor.set_state(s["monitor"])
+        if self.law is not None:
+            self.law.restore(s["law"])
 
 
 def _check(dt: float, setpoint: Setpoint) -> None:

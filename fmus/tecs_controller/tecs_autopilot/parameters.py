@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import fields
 
 from .controller import Autopilot
+from .fast_law import LAWS, PAPER, CompensatorPrefilter
 from .profile import AircraftProfile
 from .signals import Limits, SensorLimits, TecsGains
 
@@ -34,7 +35,8 @@ def check_order(values: dict) -> None:
 def autopilot_from_parameters(profile: AircraftProfile, values: dict) -> Autopilot:
     """The autopilot of an aircraft profile with the FMU's parameter values (name -> value, SI and
     radians; every field of `TecsGains`, `Limits`, `SensorLimits`, and `hold_elevator_command` [rad],
-    `hold_throttle_command` [1]). ValueError if they are out of order."""
+    `hold_throttle_command` [1], and `law`, one of `fast_law.LAWS`). ValueError if they are out of
+    order, or the law is unknown or needs gains the profile does not have."""
     check_order(values)
     return Autopilot(
         profile.schedule,
@@ -43,4 +45,16 @@ def autopilot_from_parameters(profile: AircraftProfile, values: dict) -> Autopil
         hold=(float(values["hold_elevator_command"]), float(values["hold_throttle_command"])),
         sensor_limits=_of(SensorLimits, values),
         physical_ranges=profile.physical_ranges,
+        law=_law(profile, values.get("law", PAPER)),
     )
+
+
+def _law(profile: AircraftProfile, law: str) -> CompensatorPrefilter | None:
+    """The law of the parameter `law`: None for the paper's."""
+    if law not in LAWS:
+        raise ValueError(f"law = {law!r}: it must be one of {', '.join(LAWS)}")
+    if law == PAPER:
+        return None
+    if profile.fast_law is None:
+        raise ValueError(f"law = {law!r}: the aircraft profile {profile.name!r} has no fast_law gains")
+    return CompensatorPrefilter(profile.fast_law)

@@ -15,7 +15,7 @@ With the paper's gains (K_P = -0.65, K_I = +0.20286) this is the sign convention
 from __future__ import annotations
 
 from .priority import pitch_channel_signals, select_mode
-from .signals import G0, NORMAL, CoreOutput, Guidance, Limits, Measurement, TecsGains
+from .signals import ALTITUDE_PROTECTION, G0, NORMAL, CoreOutput, Guidance, Limits, Measurement, TecsGains
 
 # NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor (half the cost)
 _new = tuple.__new__
@@ -62,9 +62,13 @@ class EnergyChannel:
         if not keep_flags:
             self.at_upper = self.at_lower = False
 
-    def transfer(self, old_feedback: float, new_feedback: float, k_p: float) -> None:
-        """Change the feedback signal without a jump in u (bumpless mode switch)."""
-        self.integral += k_p * (old_feedback - new_feedback)
+    def transfer(self, old_feedback: float, new_feedback: float, k_p: float, new_k_p: float | None = None) -> None:
+        """Change the feedback signal (and the proportional gain to new_k_p, if given) without a jump
+        in u (bumpless mode switch)."""
+        if new_k_p is None:
+            self.integral += k_p * (old_feedback - new_feedback)
+        else:
+            self.integral += k_p * old_feedback - new_k_p * new_feedback
 
     def update(self, dt: float, command: float, feedback: float, k_p: float, k_i: float, lo: float, hi: float) -> float:
         """One step of `dt` [s]: u for the command x_c and the feedback x, with the gains K_P, K_I
@@ -100,15 +104,25 @@ class TecsCore:
         Outer-loop and core gains.
     limits : Limits
         The pitch command's limits (`min_pitch`, `max_pitch`).
+    protection_gains : TecsGains, optional
+        The core's gains under the altitude protection (default `gains`; the compensator-prefilter
+        law's differ, `fast_law.FastLawGains.protection`).
     """
 
-    def __init__(self, gains: TecsGains, limits: Limits):
+    def __init__(self, gains: TecsGains, limits: Limits, protection_gains: TecsGains | None = None):
         self.gains, self.limits = gains, limits
+        self.protection_gains = protection_gains  # None: `gains` in every mode
         self.thrust_channel = EnergyChannel()
         self.pitch_channel = EnergyChannel()
         self.mode = NORMAL  # the control priority
         self.pitch_base = 0.0  # pitch angle at engagement [rad]
         self.output = CoreOutput(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def gains_in(self, mode: int) -> TecsGains:
+        """The core's gains in a control priority mode."""
+        if self.protection_gains is not None and mode == ALTITUDE_PROTECTION:
+            return self.protection_gains
+        return self.gains
 
     @property
     def thrust_limited(self) -> bool:
@@ -149,7 +163,7 @@ class TecsCore:
         pitch_gain : float
             The scheduled pitch command per unit of the pitch channel's output [rad].
         """
-        k, held = self.gains, self.output
+        k, held = self.gains_in(self.mode), self.output
         gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
         self.thrust_channel.engage(held.thrust / (m.mass * G0), accel + gamma, k.k_tp, keep_flags=True)
         _, feedback = pitch_channel_signals(
@@ -184,7 +198,7 @@ class TecsCore:
         underspeed, overspeed : bool
             The airspeed is below V_min, above V_max (`envelope.Envelope`).
         """
-        k, lim = self.gains, self.limits
+        k, lim = self.gains_in(self.mode), self.limits
         weight = m.mass * G0
         gamma, accel = m.flight_path_angle, m.airspeed_rate / G0
         gamma_c, accel_c, gamma_floor = guidance.flight_path_angle, guidance.acceleration, guidance.path_floor
@@ -203,7 +217,13 @@ class TecsCore:
         if mode != self.mode:
             _, old = pitch_channel_signals(self.mode, gamma_c, accel_c, gamma, accel, gamma_floor)
             _, new = pitch_channel_signals(mode, gamma_c, accel_c, gamma, accel, gamma_floor)
-            pitch_channel.transfer(old, new, k.k_ep)
+            if self.protection_gains is None:
+                pitch_channel.transfer(old, new, k.k_ep)
+            else:  # the gains may change with the mode: u = K_P x + I continues
+                k_new = self.gains_in(mode)
+                pitch_channel.transfer(old, new, k.k_ep, k_new.k_ep)
+                thrust_channel.transfer(accel + gamma, accel + gamma, k.k_tp, k_new.k_tp)
+                k = k_new
             self.mode = mode
         thrust_c = weight * thrust_channel.update(
             dt, guidance.energy_rate, accel + gamma, k.k_tp, k.k_ti, 0.0, m.max_thrust / weight
