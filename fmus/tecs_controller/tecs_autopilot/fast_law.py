@@ -158,7 +158,9 @@ class CompensatorPrefilter:
         return max(-g_max, min(g_max, gamma_c)), max(-a_max / G0, min(a_max / G0, accel_c))
 
     def state(self) -> list:
+        """The reference models' state: altitude [m], climb rate [m/s], true airspeed [m/s], its rate [m/s2]."""
         return [self.altitude.value, self.altitude.rate, self.airspeed.value, self.airspeed.rate]
 
     def restore(self, saved: list) -> None:
+        """Set the reference models back to a state from `state`."""
         self.altitude.value, self.altitude.rate, self.airspeed.value, self.airspeed.rate = saved
