@@ -543,12 +543,16 @@ def test_a_keyboard_interrupt_keeps_what_was_simulated(fmu_dir):
 
 
 def test_ctrl_c_during_a_cli_run_keeps_the_results_marked_incomplete_exit_130(fmu_dir, tmp_path):
-    # SIGINT sent by the process to itself in the middle of the stepping loop (the 1000th fmi2DoStep)
+    # SIGINT sent by the process to itself in the middle of the stepping loop (the 1000th fmi2DoStep).
+    # A terminal delivers Ctrl-C to a process whose SIGINT has Python's default handler; a test run
+    # started in the background (`pytest &`, nohup, some CI shells) passes SIGINT on ignored, and
+    # Python then installs no handler: the flight would finish with exit 0 (seen in a background
+    # fresh-clone run). So the child puts back the handler a terminal's process has.
     script = textwrap.dedent(
         f"""
         import os, signal, sys
         from tecs_cosim import cli, runner
-        print("SIGINT handler at start:", signal.getsignal(signal.SIGINT), flush=True)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         calls = [0]
         prepare = runner.FmuInstance.prepare
         def counting_prepare(self, *args):
