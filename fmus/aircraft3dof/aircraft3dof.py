@@ -37,32 +37,10 @@ class Aircraft3DoF(InterfaceSlave):
             data=replace(CITATION_II, **{k: float(x) for k, x in p.items() if k in _DATA_FIELDS}),
         )
         trim = self.aircraft.trim_point
-        for name, value in (("elevator_command", trim.elevator), ("throttle_command", trim.throttle)):
-            if name not in self.inputs_set:
-                p[name] = value
-        self.outputs = {
-            "trim_elevator": trim.elevator,
-            "trim_throttle": trim.throttle,
-            "trim_angle_of_attack": trim.angle_of_attack,
-            **self.aircraft.outputs(),
-            "trimmed": True,  # false (and the rest NaN) once a start fails: the FMI plumbing's failed_outputs
-        }
+        self.publish_trim(trim.elevator, trim.throttle, trim.angle_of_attack, self.aircraft.outputs())
 
     def advance(self, current_time: float, step_size: float) -> list:
-        """Advance the model by one communication step from the inputs in `self.values`.
-
-        Parameters
-        ----------
-        current_time : float
-            Communication point at the start of the step [s].
-        step_size : float
-            Communication step size [s].
-
-        Returns
-        -------
-        list
-            Notes for the log (warnings), one string each.
-        """
+        """One communication step (InterfaceSlave.advance says what it takes and returns)."""
         failure = self.values["engine_failure_time"]
         failed = self.aircraft.fail_engine() if 0.0 <= failure < current_time + 0.5 * step_size else []
         notes = failed + self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])

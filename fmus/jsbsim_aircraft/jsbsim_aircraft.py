@@ -32,32 +32,10 @@ class JSBSimAircraft(InterfaceSlave):
             fuel_burn=bool(p["fuel_burn"]),
         )
         jet = self.aircraft
-        for name, value in (("elevator_command", jet.trim_elevator), ("throttle_command", jet.trim_throttle)):
-            if name not in self.inputs_set:
-                p[name] = value
-        self.outputs = {
-            "trim_elevator": jet.trim_elevator,
-            "trim_throttle": jet.trim_throttle,
-            "trim_angle_of_attack": jet.trim_angle_of_attack,
-            **jet.outputs(),
-            "trimmed": True,  # false (and the rest NaN) once a start fails: the FMI plumbing's failed_outputs
-        }
+        self.publish_trim(jet.trim_elevator, jet.trim_throttle, jet.trim_angle_of_attack, jet.outputs())
 
     def advance(self, current_time: float, step_size: float) -> list:
-        """Advance the model by one communication step from the inputs in `self.values`.
-
-        Parameters
-        ----------
-        current_time : float
-            Communication point at the start of the step [s].
-        step_size : float
-            Communication step size [s].
-
-        Returns
-        -------
-        list
-            Notes for the log (warnings), one string each.
-        """
+        """One communication step (InterfaceSlave.advance says what it takes and returns)."""
         notes = self.aircraft.step(step_size, self.values["elevator_command"], self.values["throttle_command"])
         self.outputs.update(self.aircraft.outputs())
         return notes

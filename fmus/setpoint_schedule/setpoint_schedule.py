@@ -50,20 +50,7 @@ class SetpointSchedule(InterfaceSlave):
         self.outputs = {"altitude_setpoint": altitude, "airspeed_setpoint": airspeed}
 
     def advance(self, current_time: float, step_size: float) -> list:
-        """Advance the model by one communication step from the inputs in `self.values`.
-
-        Parameters
-        ----------
-        current_time : float
-            Communication point at the start of the step [s].
-        step_size : float
-            Communication step size [s].
-
-        Returns
-        -------
-        list
-            Notes for the log (warnings), one string each.
-        """
+        """One communication step (InterfaceSlave.advance says what it takes and returns)."""
         self.time = current_time + step_size
         self._publish()
         return []

@@ -45,20 +45,7 @@ class TecsController(InterfaceSlave):
         return Measurement._make([values[name] for name in _MEASURED])  # Reals from fmi2SetReal
 
     def advance(self, current_time: float, step_size: float) -> list:
-        """Advance the model by one communication step from the inputs in `self.values`.
-
-        Parameters
-        ----------
-        current_time : float
-            Communication point at the start of the step [s].
-        step_size : float
-            Communication step size [s].
-
-        Returns
-        -------
-        list
-            Notes for the log (warnings), one string each.
-        """
+        """One communication step (InterfaceSlave.advance says what it takes and returns)."""
         p = self.values
         setpoint = Setpoint(p["altitude_setpoint"], p["airspeed_setpoint"])
         notes = self.autopilot.advance(step_size, setpoint, self._measurement())

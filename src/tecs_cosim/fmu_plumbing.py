@@ -477,8 +477,48 @@ class InterfaceSlave(Fmi2Slave):
         """Build the model from `self.values` and fill `self.outputs`; may raise expected_errors."""
         raise NotImplementedError
 
+    def publish_trim(self, elevator: float, throttle: float, angle_of_attack: float, outputs: dict) -> None:
+        """A plant's start that trimmed: inputs the master has not set hold the trim commands, and
+        `self.outputs` holds the trim, the model's `outputs` and `trimmed` true (false, and the rest
+        NaN, once a start fails: `failed_outputs`).
+
+        Parameters
+        ----------
+        elevator : float
+            Trim elevator angle [rad].
+        throttle : float
+            Trim throttle, fraction of maximum thrust [1].
+        angle_of_attack : float
+            Trim angle of attack [rad].
+        outputs : dict
+            The model's outputs by FMU variable name, in SI units.
+        """
+        for name, value in (("elevator_command", elevator), ("throttle_command", throttle)):
+            if name not in self.inputs_set:
+                self.values[name] = value
+        self.outputs = {
+            "trim_elevator": elevator,
+            "trim_throttle": throttle,
+            "trim_angle_of_attack": angle_of_attack,
+            **outputs,
+            "trimmed": True,
+        }
+
     def advance(self, current_time: float, step_size: float) -> list:
-        """Advance the model by one step from the inputs in `self.values`; return log notes."""
+        """Advance the model by one communication step from the inputs in `self.values`.
+
+        Parameters
+        ----------
+        current_time : float
+            Communication point at the start of the step [s].
+        step_size : float
+            Communication step size [s].
+
+        Returns
+        -------
+        list
+            Notes for the log (warnings), one string each.
+        """
         raise NotImplementedError
 
     def model_state(self):
