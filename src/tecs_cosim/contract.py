@@ -391,6 +391,13 @@ _CONTROLLER_KNOWNS: tuple[Variable, ...] = (
     ),
     _limit("min_altitude", "m", "Floor of the altitude setpoint, protected", ALTITUDE_RANGE),
     _limit("floor_band", "m", "Height above min_altitude where the altitude protection may engage", (0.0, 10000.0)),
+    _limit(
+        "floor_anticipation",
+        "s",
+        "The altitude protection engages once the altitude less this time x the descent rate beyond "
+        "the commanded path is below min_altitude + floor_band",
+        (0.0, 60.0),
+    ),
     _limit("max_flight_path_angle", "rad", "Limit of the flight path angle command", (0.0, HALF_TURN[1])),
     _limit("max_acceleration", "m/s2", "Limit of the acceleration command", (0.0, 20.0)),
     _limit("min_pitch", "rad", "Lower limit of the pitch command", HALF_TURN),

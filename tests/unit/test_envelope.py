@@ -85,11 +85,28 @@ def test_below_the_minimum_speed_a_descent_takes_no_thrust_away():
 
 
 def test_the_altitude_protection_engages_near_the_floor_only_when_the_path_is_given_away():
-    floor, band = 30.0, 50.0
-    assert floor_protection(False, 60.0, floor, band, -0.02, -0.01)  # sinking faster than commanded
-    assert not floor_protection(False, 60.0, floor, band, -0.005, -0.01)  # following the descent
-    assert not floor_protection(False, 0.0, floor, band, 0.05, 0.15)  # climbing below the floor (max-climb)
-    assert not floor_protection(False, floor + band + 1.0, floor, band, -0.1, 0.0)  # above the band
+    lim = Limits(floor_anticipation=0.0)  # the band alone
+    top = lim.min_altitude + lim.floor_band
+    assert floor_protection(None, 60.0, lim, -0.02, -0.01, 150.0) == 60.0  # sinking faster than commanded
+    assert floor_protection(None, 60.0, lim, -0.005, -0.01, 150.0) is None  # following the descent
+    assert floor_protection(None, 0.0, lim, 0.05, 0.15, 150.0) is None  # climbing below the floor (max-climb)
+    assert floor_protection(None, top + 1.0, lim, -0.1, 0.0, 150.0) is None  # above the band
     # latched: it stays engaged whatever the path does until it leaves the band by FLOOR_RELEASE
-    assert floor_protection(True, floor + band + FLOOR_RELEASE - 0.1, floor, band, 0.05, 0.0)
-    assert not floor_protection(True, floor + band + FLOOR_RELEASE + 0.1, floor, band, 0.05, 0.0)
+    assert floor_protection(60.0, top + FLOOR_RELEASE - 0.1, lim, 0.05, 0.0, 150.0) == 60.0
+    assert floor_protection(60.0, top + FLOOR_RELEASE + 0.1, lim, 0.05, 0.0, 150.0) is None
+
+
+def test_the_altitude_protection_engages_earlier_by_the_height_the_excess_descent_costs():
+    """Above the band it engages once the altitude less floor_anticipation x V (gamma_c - gamma) is
+    within it, and then stays engaged until the aircraft climbs FLOOR_RELEASE above where it engaged."""
+    lim = Limits()
+    top = lim.min_altitude + lim.floor_band
+    speed, gamma_c, gamma = 190.0, -0.01, -0.05  # 7.6 m/s of descent beyond the command
+    lead = lim.floor_anticipation * speed * (gamma_c - gamma)
+    assert lead == pytest.approx(53.2)
+    assert floor_protection(None, top + lead - 0.1, lim, gamma, gamma_c, speed) == top + lead - 0.1
+    assert floor_protection(None, top + lead + 0.1, lim, gamma, gamma_c, speed) is None
+    assert floor_protection(None, top + lead - 0.1, lim, gamma_c, gamma_c, speed) is None  # on the commanded path
+    engaged_at = top + lead - 0.1
+    assert floor_protection(engaged_at, engaged_at + FLOOR_RELEASE - 0.1, lim, 0.0, 0.0, speed) == engaged_at
+    assert floor_protection(engaged_at, engaged_at + FLOOR_RELEASE + 0.1, lim, 0.0, 0.0, speed) is None

@@ -134,7 +134,7 @@ class Autopilot:
         self._start_law(m)
         self.throttle_loop.engage(m.throttle)
         self.pitch_loop.engage(m.elevator)
-        self.protection.floor = False
+        self.protection.floor_engaged_at = None
         self.engaged = True
         self.holds = Holds()
         self.sources = 0
@@ -333,7 +333,7 @@ class Autopilot:
         return {
             "engaged": self.engaged,
             "core": self.core.state(),
-            "protect_floor": self.protection.floor,
+            "protect_floor": self.protection.floor_engaged_at,
             "throttle_loop": [self.throttle_loop.integral, self.throttle_loop.throttle],
             "pitch_loop": [self.pitch_loop.base, self.pitch_loop.integral, self.pitch_loop.elevator],
             "commands": list(self.commands),
@@ -349,7 +349,7 @@ class Autopilot:
         """Continue from a `get_state`."""
         self.engaged = s["engaged"]
         self.core.restore(s["core"])
-        self.protection.floor = s["protect_floor"]
+        self.protection.floor_engaged_at = s["protect_floor"]
         self.throttle_loop.integral, self.throttle_loop.throttle = s["throttle_loop"]
         self.pitch_loop.base, self.pitch_loop.integral, self.pitch_loop.elevator = s["pitch_loop"]
         self.commands = Commands(*s["commands"])

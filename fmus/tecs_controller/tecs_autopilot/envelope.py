@@ -11,11 +11,13 @@
   negative path), and speed priority may give away all of the path (the path floor is lifted),
   except under the altitude protection; the control priority protects the speed (`priority.py`).
 - **Overspeed**: above V_max at idle, the control priority protects the speed (`priority.py`).
-- **Altitude floor**: the altitude command is at least `min_altitude`; within `floor_band` of it,
-  once the aircraft descends more steeply than gamma_c, the altitude protection engages and latches
-  until the aircraft climbs FLOOR_RELEASE above the band (`floor_protection`); under it the
-  altitude error below h_c is corrected at FLOOR_RECOVERY (`protected_path`) and the elevator holds
-  the path (the ALTITUDE_PROTECTION priority, `priority.py`).
+- **Altitude floor**: the altitude command is at least `min_altitude`. Once the aircraft descends
+  more steeply than gamma_c and its altitude, less the height that excess descent will still cost
+  (`floor_anticipation` x V (gamma_c - gamma)), is within `floor_band` of the floor, the altitude
+  protection engages; it latches until the aircraft climbs FLOOR_RELEASE above the higher of the
+  band and the altitude where it engaged (`floor_protection`). Under it the altitude error below
+  h_c is corrected at FLOOR_RECOVERY (`protected_path`) and the elevator holds the path (the
+  ALTITUDE_PROTECTION priority, `priority.py`).
 
 "Envelope" here is the flight envelope the autopilot protects, not the plant's valid domain.
 """
@@ -29,7 +31,7 @@ from .schedule import GainSchedule
 from .signals import Limits, Measurement, Setpoint
 from .tecs_core import clamp
 
-FLOOR_RELEASE = 10.0  # the altitude protection ends this far above its band [m]
+FLOOR_RELEASE = 10.0  # the altitude protection ends this far above its band or where it engaged [m]
 FLOOR_RECOVERY = 0.2  # altitude error to vertical speed below h_c under the protection (K_h: 0.03) [1/s]
 # half the altitude span of the stall table's slope (a central difference: the exact slope inside a
 # 1 km cell, blended over 2 x 100 m across a node, where the bilinear table has a kink) [m]
@@ -100,21 +102,40 @@ def min_airspeed_rate(schedule: GainSchedule, limits: Limits, altitude: float, m
     return limits.stall_margin * rise / (2.0 * span) * climb_rate
 
 
-def floor_protection(engaged: bool, altitude: float, floor: float, band: float, gamma: float, gamma_c: float) -> bool:
-    """Whether the altitude protection is engaged this step.
+def floor_protection(
+    engaged_at: float | None,
+    altitude: float,
+    limits: Limits,
+    gamma: float,
+    gamma_c: float,
+    speed: float,
+) -> float | None:
+    """The altitude at which the altitude protection engaged [m], or None while it is not engaged.
+
+    It engages when the aircraft descends more steeply than gamma_c (and than level flight) and
+    its altitude, less the height the excess descent costs before the protection has taken it out
+    (`floor_anticipation` x V (gamma_c - gamma), the excess decaying as a first-order lag), is
+    below the band's top, min_altitude + floor_band.
 
     Parameters
     ----------
-    engaged : bool
-        Whether it was engaged the step before.
-    altitude, floor, band : float
-        Altitude, the altitude floor (min_altitude) and the height of the band above it [m].
+    engaged_at : float or None
+        The step before's value.
+    altitude : float
+        Altitude [m].
+    limits : Limits
+        `min_altitude`, `floor_band` and `floor_anticipation`.
     gamma, gamma_c : float
         Flight path angle and its command [rad].
+    speed : float
+        True airspeed [m/s].
     """
-    if engaged:
-        return altitude <= floor + band + FLOOR_RELEASE
-    return altitude < floor + band and gamma < min(gamma_c, 0.0)
+    top = limits.min_altitude + limits.floor_band
+    if engaged_at is not None:
+        return engaged_at if altitude <= max(top, engaged_at) + FLOOR_RELEASE else None
+    if gamma < min(gamma_c, 0.0) and altitude - limits.floor_anticipation * speed * (gamma_c - gamma) < top:
+        return altitude
+    return None
 
 
 def protected_path(gamma_c: float, altitude_command: float, altitude: float, speed: float, max_path: float) -> float:
@@ -156,7 +177,7 @@ class EnvelopeProtection:
 
     def __init__(self, schedule: GainSchedule, limits: Limits):
         self.schedule, self.limits = schedule, limits
-        self.floor = False  # the altitude protection is engaged
+        self.floor_engaged_at: float | None = None  # where the altitude protection engaged [m]
 
     def envelope(self, setpoint: Setpoint, m: Measurement) -> Envelope:
         """The protected envelope at a measurement, and the setpoints (altitude [m], true
@@ -177,12 +198,13 @@ class EnvelopeProtection:
         lowest flight path angle speed priority may give away to, -inf below V_min unless
         protected)."""
         lim = self.limits
-        self.floor = floor_protection(
-            self.floor, m.altitude, lim.min_altitude, lim.floor_band, m.flight_path_angle, gamma_c
+        self.floor_engaged_at = floor_protection(
+            self.floor_engaged_at, m.altitude, lim, m.flight_path_angle, gamma_c, m.true_airspeed
         )
-        if self.floor:
+        protected = self.floor_engaged_at is not None
+        if protected:
             speed = max(envelope.airspeed_command, m.true_airspeed)
             gamma_c = protected_path(gamma_c, envelope.altitude_command, m.altitude, speed, lim.max_flight_path_angle)
         # the path speed priority may give away: below V_min all of it, except near the ground
-        lifted = envelope.underspeed and not self.floor
-        return gamma_c, self.floor, -math.inf if lifted else min(gamma_c, 0.0)
+        lifted = envelope.underspeed and not protected
+        return gamma_c, protected, -math.inf if lifted else min(gamma_c, 0.0)

@@ -110,6 +110,10 @@ class Limits:
 
     min_altitude: float = 30.0  # floor of the altitude setpoint, protected (priority.py) [m]
     floor_band: float = 50.0  # height above min_altitude where the path wins once it is given away [m]
+    # the altitude protection engages this much earlier per m/s of descent beyond gamma_c: the height
+    # the paper's law loses beyond gamma_c after it engages, over V (gamma_c - gamma) then, is 7.0 s
+    # and 6.8 s (hostile flights 203 and 218 of seed 1; the faster law 2.4-2.5 s) [s]
+    floor_anticipation: float = 7.0
     max_flight_path_angle: float = 0.15  # |gamma_c| [rad]
     max_acceleration: float = 1.0  # |dV/dt command| [m/s2]
     min_pitch: float = math.radians(-15.0)  # pitch command [rad]
