@@ -77,14 +77,11 @@ def test_the_short_profile_flies_the_explicit_examples_only():
     assert [c.to_json() for c in CI_CASES] == [seeded_case(CI_SEED, i).to_json() for i in range(CI_FLIGHTS)]
 
 
-# Regression cases the autopilot does not yet fly within the rules: found by the hostile campaign
-# (seed 1, flights 203 and 218, both resilience patterns) after the path modes flew the matched
-# k_n; the paper's law descends below the floor - 5 m, the faster law keeps the floor (29.99 m,
-# 29.97 m). Strict: the day they pass, the mark goes.
-NOT_MET = {
-    ("resilience-descent-below-the-floor-203", "paper"): "lowest altitude 24.52 m at 958.1 s, rule >= 25 m",
-    ("resilience-descent-below-the-floor-218", "paper"): "lowest altitude 18.63 m at 979.74 s, rule >= 25 m",
-}
+# Regression cases the autopilot does not yet fly within the rules, as strict expected failures
+# ((stem, law) -> the measured figure): none since the altitude protection anticipates the excess
+# descent (flights 203 and 218 of seed 1, which the paper's law flew to 24.52 m and 18.63 m). A
+# case the campaign finds that is not fixed at once goes here; the day it passes, the mark goes.
+NOT_MET: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("law", LAWS)
