@@ -174,7 +174,9 @@ class Decoupling:
 def decoupled_pitch_gain(models: list[tuple[control.StateSpace, float, float]], gains: dict) -> Decoupling:
     """k_n at a node: the matched one (in `gains`) unless the +2 m/s step's predicted altitude
     deviation at some design mass exceeds DEVIATION_TARGET; then the nearest factor of it that
-    meets the target, or, if none in FACTOR_RANGE does, the one with the smallest deviation.
+    meets the target (scanned SCAN_STEPS per octave outward, the crossing refined; where the target
+    is met only inside a window narrower than the scan's step, the window's edge nearer the
+    matched value), or, if none in FACTOR_RANGE does, the one with the smallest deviation.
 
     Parameters
     ----------
@@ -190,6 +192,11 @@ def decoupled_pitch_gain(models: list[tuple[control.StateSpace, float, float]], 
         trial = dict(gains, pitch_gain=matched * math.exp(log_factor))
         return max(airspeed_step_deviation(system, trial, mass, speed) for system, mass, speed in models)
 
+    def edge(failing: float, meeting: float) -> Decoupling:
+        """The factor where the deviation crosses the target between two log factors."""
+        found = brentq(lambda f: worst(f) - DEVIATION_TARGET, failing, meeting, xtol=1e-10)
+        return Decoupling(matched * math.exp(found), math.exp(found), at_matched, worst(found))
+
     at_matched = worst(0.0)
     if at_matched <= DEVIATION_TARGET:
         return Decoupling(matched, 1.0, at_matched, at_matched)
@@ -201,8 +208,11 @@ def decoupled_pitch_gain(models: list[tuple[control.StateSpace, float, float]], 
             if not lo <= log_factor <= hi:
                 continue
             if worst(log_factor) <= DEVIATION_TARGET:
-                inner = sign * (k - 1) * octave
-                found = brentq(lambda f: worst(f) - DEVIATION_TARGET, inner, log_factor, xtol=1e-10)
-                return Decoupling(matched * math.exp(found), math.exp(found), at_matched, worst(found))
+                return edge(sign * (k - 1) * octave, log_factor)
     best = minimize_scalar(worst, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
+    if best.fun <= DEVIATION_TARGET:
+        # a window narrower than the scan's step (the masses pull k_n opposite ways): its edge
+        # nearer the matched value lies between the minimum and the last scanned factor before it,
+        # which fails (every scanned factor failed)
+        return edge(math.copysign(math.ceil(abs(best.x) / octave - 1.0) * octave, best.x), best.x)
     return Decoupling(matched * math.exp(best.x), math.exp(best.x), at_matched, float(best.fun))

@@ -86,16 +86,6 @@ def test_the_normalization_moves_as_far_as_the_target_needs(altitude, airspeed, 
     assert worst == pytest.approx(chosen.deviation, abs=1e-9)  # round-off: the same deviation, evaluated again
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the scan (SCAN_STEPS per octave) steps over a window narrower than its step and the "
-    "fallback takes the least deviation inside it: x 0.7894 here, not the near edge x 0.82; on the "
-    "global5000 at 9000 m, 200 m/s x 0.78 (predicted 1.490 m, the target 1.52 m is met from x 0.82). "
-    "Not fixed: the fix (brentq from the matched value to the minimum when the minimum meets the "
-    "target) also moves the Citation's k_n at 4 nodes beyond the thrust available (9000 m 220 m/s, "
-    "10 km 210 m/s, 11 km 210 m/s, 12 km 200 m/s: x 0.273, 0.443, 0.496, 0.727 -> x 0.286, 0.469, 0.498, "
-    "0.729), whose profile is to stay as committed",
-)
 def test_a_target_met_only_between_two_scanned_factors_is_found_at_its_near_edge(monkeypatch):
     """The masses pull k_n opposite ways (the global5000 at 9000 m, 200 m/s: the lightest needs it
     lower, the heaviest higher), so the target is met only in a window narrower than the scan's
