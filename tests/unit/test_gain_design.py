@@ -120,15 +120,7 @@ def test_k_n_is_moved_only_where_the_airspeed_step_needs_it():
     assert moved > 0
 
 
-WINDOW_MISSED = pytest.mark.xfail(
-    strict=True,
-    reason="3 nodes of the global5000 took the least deviation inside a window the scan stepped over "
-    "(tests/unit/test_decoupling.py): 9000 m 200 m/s x 0.78 predicted 1.490 m, 9000 m 220 m/s x 0.53 "
-    "1.497 m, 11 km 200 m/s x 0.98 1.512 m, below the target 1.52 m, so moved further than it needs",
-)
-
-
-@pytest.mark.parametrize("jet", [pytest.param("global5000", marks=WINDOW_MISSED), "737"])
+@pytest.mark.parametrize("jet", ["global5000", "737"])
 def test_the_jets_profiles_are_designed_with_the_airspeed_steps_check(jet):
     """The JSBSim jets' profiles (designed on JSBSimAircraft.fmu) carry the +2 m/s step's check of
     k_n as the Citation's does; measured: moved at 43 of 58 nodes (global5000) and 31 of 51 (737)."""
