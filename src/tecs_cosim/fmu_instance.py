@@ -43,11 +43,15 @@ _KEYS = itertools.count(1)
 _C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
+def log_entry(status: int, message: bytes) -> str:
+    """A message as an instance's log keeps it: "[STATUS] text" (the text decoded as the FMU sent it)."""
+    return f"[{_STATUS[status] if 0 <= status < 6 else status}] {message.decode(errors='replace')}"
+
+
 def _route(env, _instance, status, _category, message):
     callbacks = _CALLBACKS.get(env or 0)
     if callbacks is not None:
-        text = message.decode(errors="replace")
-        callbacks.sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+        callbacks.sink.append(log_entry(status, message))
 
 
 _ROUTER = fmi2CallbackLoggerTYPE(_route)
@@ -139,13 +143,25 @@ class FmuInstance:
         self.md = model_description(fmu_path, label)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[str] = []
-        self._callbacks = logging_callbacks(self.log)
         self.slave = None
         if not extracted:
             try:
                 extract(fmu_path, folder, label)
             except UnsafeArchive as error:
                 raise RunError(str(error)) from error
+        self.slave = self._instantiate(folder, label)
+        outputs = [v for v in self.md.modelVariables if v.causality == "output"]
+        self.reals = [v for v in outputs if v.type == "Real"]
+        self.integers = [v for v in outputs if v.type in ("Integer", "Enumeration")]
+        self.booleans = [v for v in outputs if v.type == "Boolean"]
+        self.output_names = [v.name for v in (*self.reals, *self.integers, *self.booleans)]
+        self.inputs: list = []  # the connected Real input variables, in the order of `prepare`'s sources
+        self.read_outputs = self.write_inputs = self.exchange_step = self._unprepared
+
+    def _instantiate(self, folder: Path, label: str):
+        """Load the FMU's binary from `folder` and instantiate it (fmpy's FMU2Slave); RunError if it
+        cannot be."""
+        self._callbacks = logging_callbacks(self.log)
         identifier = self.md.coSimulation.modelIdentifier
         binary = f"binaries/{fmi_platform}/{identifier}{sharedLibraryExtension}"
         if not (folder / binary).is_file():
@@ -153,7 +169,7 @@ class FmuInstance:
         cwd = os.getcwd()
         try:
             slave = FMU2Slave(
-                guid=self.md.guid, unzipDirectory=str(folder), modelIdentifier=identifier, instanceName=name
+                guid=self.md.guid, unzipDirectory=str(folder), modelIdentifier=identifier, instanceName=self.name
             )
         except Exception as error:  # fmpy raises plain Exceptions when a library does not load
             raise RunError(f"{label}: cannot load {binary}: {one_line(error)}") from error
@@ -164,14 +180,7 @@ class FmuInstance:
         except Exception as error:
             messages = "".join(f"\n{m}" for m in self.log[-5:])
             raise RunError(f"{label}: fmi2Instantiate failed ({one_line(error)}){messages}") from error
-        self.slave = slave
-        outputs = [v for v in self.md.modelVariables if v.causality == "output"]
-        self.reals = [v for v in outputs if v.type == "Real"]
-        self.integers = [v for v in outputs if v.type in ("Integer", "Enumeration")]
-        self.booleans = [v for v in outputs if v.type == "Boolean"]
-        self.output_names = [v.name for v in (*self.reals, *self.integers, *self.booleans)]
-        self.inputs: list = []  # the connected Real input variables, in the order of `prepare`'s sources
-        self.read_outputs = self.write_inputs = self.exchange_step = self._unprepared
+        return slave
 
     def set_value(self, name: str, value) -> None:
         """Set one variable to a value already of its type (float, int, bool or str)."""

@@ -20,10 +20,11 @@ from fmpy.fmi1 import FMICallException
 from .archive import UnsafeArchive, extract
 from .errors import BadOverride, NotTrimmed, RunError
 from .fmu_instance import FmuInstance, is_warning
+from .in_process import ENGINES, Fallback, in_process_instance
 from .package import Package
 from .results import Result
 
-__all__ = ["BadOverride", "Instances", "NotTrimmed", "Result", "RunError", "Runner"]
+__all__ = ["ENGINES", "BadOverride", "Instances", "NotTrimmed", "Result", "RunError", "Runner"]
 
 
 def _wire(ordered: list[FmuInstance], connections: list) -> tuple[np.ndarray, list[str]]:
@@ -141,13 +142,23 @@ class Instances:
     interruption) the FMUs are freed, and the next run instantiates them anew from the extracted
     files. `close` frees them and deletes the files.
 
+    With `engine` "python", each pythonfmu FMU of the package is its Python object in this process
+    (`in_process.InProcessInstance`, the same calls without fmpy and pythonfmu's binary; any other
+    FMU through FMI): a run then raises `in_process.Fallback` where it could differ from the FMI run,
+    and `Runner.run` flies it again through FMI.
+
     Parameters
     ----------
     runner : Runner
         A runner of the package: its checks and components (its overrides do not matter).
+    engine : str
+        "fmi" (fmpy and each FMU's binary) or "python" (in process), one of `ENGINES`.
     """
 
-    def __init__(self, runner: Runner):
+    def __init__(self, runner: Runner, engine: str = "fmi"):
+        if engine not in ENGINES:
+            raise ValueError(f"engine {engine!r}: one of {', '.join(ENGINES)}")
+        self.engine = engine
         self.ssp = runner.ssp
         self._elements = [(name, runner.package.sources[name]) for name in runner.package.order]
         self.root = Path(tempfile.mkdtemp(prefix="tecs_ssp_"))
@@ -175,7 +186,8 @@ class Instances:
         for index, (name, entry) in enumerate(self._elements):
             folder = self.root / f"fmu{index}"  # not the component's name: that is the SSD's text
             label = f"component {name}: {entry}"
-            self._instances[name] = FmuInstance(name, self.root / "ssp" / entry, label, folder, folder in self._folders)
+            make = FmuInstance if self.engine == "fmi" else in_process_instance
+            self._instances[name] = make(name, self.root / "ssp" / entry, label, folder, folder in self._folders)
             self._folders.add(folder)
         return self._instances
 
@@ -221,6 +233,7 @@ class Runner:
         progress: Callable[[int, int], None] | None = None,
         record: Callable | None = None,
         instances: Instances | None = None,
+        engine: str = "fmi",
     ) -> Result:
         """Co-simulate from 0 to `stop_time` [s] with a fixed communication step `step` [s].
 
@@ -229,6 +242,9 @@ class Runner:
         step and `close(rows)` at the end with every good row so far (`results.CsvStream`).
         `instances`: the package's FMUs kept from earlier runs in this process (an `Instances` of
         this package), to reuse; by default they are made for this run and closed after it.
+        `engine` ("fmi" or "python": see `Instances`) of the instances made for this run. A run
+        through the in-process engine that raises `in_process.Fallback` is flown again from the start
+        through FMI, with FMUs made for it (`progress` and `record` then see both runs).
         Raises RunError if the run cannot start; a run stopped by an FMU error or a
         KeyboardInterrupt returns the steps simulated so far, marked incomplete."""
         if not (math.isfinite(step) and step > 0.0):
@@ -237,7 +253,14 @@ class Runner:
             raise RunError(f"stop time {stop_time} s: it must be finite and positive")
         if instances is not None and instances.ssp != self.ssp:
             raise ValueError(f"the instances are of {instances.ssp}, not of {self.ssp}")
-        fmus = instances if instances is not None else Instances(self)
+        fmus = instances if instances is not None else Instances(self, engine)
+        try:
+            return self._run(fmus, instances is None, stop_time, step, progress, record)
+        except Fallback:
+            return self.run(stop_time, step, progress, record)
+
+    def _run(self, fmus: Instances, own: bool, stop_time, step, progress, record) -> Result:
+        """`run` on the FMUs `fmus` (closed after the run if `own`, otherwise released)."""
         completed = False
         try:
             loaded = fmus.open()
@@ -250,7 +273,7 @@ class Runner:
             completed = result.complete
             return result
         finally:
-            if instances is None:
+            if own:
                 fmus.close()
             else:
                 fmus.release(keep=completed)
