@@ -92,13 +92,13 @@ def test_a_rebuilt_package_is_extracted_again(fmu_dir, tmp_path):
     ssp = tmp_path / "airspeed-step.ssp"
     ssp.write_bytes((fmu_dir / "airspeed-step.ssp").read_bytes())
     first = fly(ssp, PAPER_POINT, 2.0, STEP)
-    kept = flight._KEPT[str(ssp)][1]
+    kept = flight._KEPT[(str(ssp), "fmi")][1]
     assert fly(ssp, PAPER_POINT, 2.0, STEP).values.tobytes() == first.values.tobytes()
-    assert flight._KEPT[str(ssp)][1] is kept
+    assert flight._KEPT[(str(ssp), "fmi")][1] is kept
     ssp.write_bytes((fmu_dir / "airspeed-step.ssp").read_bytes())  # rebuilt: a new modification time
     second = fly(ssp, PAPER_POINT, 2.0, STEP)
-    assert flight._KEPT[str(ssp)][1] is not kept and not kept.root.exists()
+    assert flight._KEPT[(str(ssp), "fmi")][1] is not kept and not kept.root.exists()
     assert second.values.tobytes() == first.values.tobytes()
-    root = flight._KEPT[str(ssp)][1].root
+    root = flight._KEPT[(str(ssp), "fmi")][1].root
     release_kept()
     assert not flight._KEPT and not root.exists()

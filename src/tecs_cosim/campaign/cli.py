@@ -10,7 +10,8 @@ from ..cli import add_shared_options, run_command_line
 from ..exit_codes import BAD_INPUT, INTERRUPTED, OK
 from . import hostile
 from .cases import expand, overrides
-from .run import load, run_campaign
+from ..in_process import ENGINES
+from .run import engine_of, load, run_campaign
 from .spec import CampaignError
 from .summary import SUMMARY, exceedance, hostile_lines, summarize, summarize_hostile, summary_lines
 from .table import TABLE
@@ -32,6 +33,13 @@ def add_parser(commands) -> None:
     add_shared_options(p, "--dist")
     p.add_argument("--retry-failed", action="store_true", help="rerun the cases recorded as failed")
     p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        help="how the workers run the FMUs: fmi (through fmpy and each FMU's binary, the default unless the "
+        "file's `engine` says) or python (the FMUs' Python objects in the worker, the same results bit for "
+        "bit at less cost per step)",
+    )
+    p.add_argument(
         "--dry-run", action="store_true", help="print the number of cases and the first case's commands; run none"
     )
     p.set_defaults(func=command)
@@ -45,6 +53,7 @@ def command(args) -> int:
         if args.workers is not None and args.workers < 1:
             raise CampaignError("--workers must be at least 1")
         out = args.out or Path("results") / f"campaign-{campaign.name}"
+        engine = engine_of(campaign, args.engine)
         if args.dry_run and campaign.kind == hostile.KIND:
             cases = hostile.expand(campaign)
             print(f"{campaign.name}: {len(cases)} hostile flights on {hostile.PACKAGE}")
@@ -56,7 +65,7 @@ def command(args) -> int:
             for s in campaign.scenarios:
                 print(f"  {case_command(campaign, cases[0], s, args.dist)}")
             return OK
-        run = run_campaign(campaign, args.dist, out, args.workers, args.scheduler, args.retry_failed)
+        run = run_campaign(campaign, args.dist, out, args.workers, args.scheduler, args.retry_failed, engine=engine)
     except CampaignError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT

@@ -20,10 +20,10 @@ from .spec import Campaign
 
 _ONE_CASE_PER_PROCESS = threading.Lock()  # pythonfmu FMUs share the process's interpreter
 ONE_CASE_PER_PROCESS = _ONE_CASE_PER_PROCESS  # taken by every kind's task
-_KEPT: dict[str, tuple[tuple, Instances]] = {}  # .ssp path -> (its file's identity, its FMUs)
+_KEPT: dict[tuple[str, str], tuple[tuple, Instances]] = {}  # (.ssp path, engine) -> (file's identity, FMUs)
 
 
-def fly(ssp: Path, overrides: dict, stop_time: float, step: float, reuse: bool = True) -> Result:
+def fly(ssp: Path, overrides: dict, stop_time: float, step: float, reuse: bool = True, engine: str = "fmi") -> Result:
     """One run of a package, as `tecs-cosim run` flies it, bit for bit.
 
     With `reuse`, the package's FMUs are kept in this process between runs (`runner.Instances`:
@@ -42,21 +42,26 @@ def fly(ssp: Path, overrides: dict, stop_time: float, step: float, reuse: bool =
         Communication step [s].
     reuse : bool
         Keep the FMUs for the next run of the same package.
+    engine : str
+        "fmi" (through fmpy and the FMUs' binaries) or "python" (the FMUs' Python objects in this
+        process, `in_process`: the same run, bit for bit, at less cost per step).
     """
     runner = Runner(Path(ssp), overrides)
-    return runner.run(stop_time, step, instances=_kept(runner) if reuse else None)
+    if not reuse:
+        return runner.run(stop_time, step, engine=engine)
+    return runner.run(stop_time, step, instances=_kept(runner, engine))
 
 
-def _kept(runner: Runner) -> Instances:
-    """The FMUs kept for the runner's package, made anew if its file changed since."""
+def _kept(runner: Runner, engine: str) -> Instances:
+    """The FMUs kept for the runner's package and `engine`, made anew if its file changed since."""
     status = runner.ssp.stat()
     identity = (status.st_ino, status.st_size, status.st_mtime_ns)
-    path = str(runner.ssp)
-    kept = _KEPT.get(path)
+    key = (str(runner.ssp), engine)
+    kept = _KEPT.get(key)
     if kept is None or kept[0] != identity:
         if kept is not None:
             kept[1].close()
-        kept = _KEPT[path] = (identity, Instances(runner))
+        kept = _KEPT[key] = (identity, Instances(runner, engine))
     return kept[1]
 
 
@@ -168,7 +173,8 @@ def run_case(task: dict, reuse: bool = True) -> dict:
     Parameters
     ----------
     task : dict
-        ``{"runs": [{"scenario", "ssp", "overrides", "stop_time"}], "step"}`` (see `tasks`).
+        ``{"runs": [{"scenario", "ssp", "overrides", "stop_time"}], "step"}`` (see `tasks`), and
+        optionally ``"engine"`` (`fly`'s; "fmi" if not given).
     reuse : bool
         Keep each package's FMUs in the process for the next case (see `fly`).
 
@@ -196,7 +202,7 @@ def _run_case(task: dict, reuse: bool) -> dict:
         try:
             if not Path(run["ssp"]).is_file():
                 raise FileNotFoundError(f"{run['ssp']} not found on {socket.gethostname()}")
-            result = fly(run["ssp"], run["overrides"], run["stop_time"], task["step"], reuse)
+            result = fly(run["ssp"], run["overrides"], run["stop_time"], task["step"], reuse, task.get("engine", "fmi"))
             flags = [name for name in result.names if name.endswith(".trimmed")]  # the plant's own word
             if flags:
                 row.setdefault("trimmed", int(all(result[name][0] for name in flags)))

@@ -24,7 +24,7 @@ from .spec import DEFAULT_STEP, CampaignError, axis_values
 KIND = "hostile"
 PACKAGE = "airspeed-step"  # the package flown: every trim value and setpoint is set by the case
 REGRESSIONS = "regressions"  # <out>/regressions/: a case file per failing case
-_TOP_KEYS = {"name", "description", "kind", "flights", "seed", "step", "grid", "set"}
+_TOP_KEYS = {"name", "description", "kind", "flights", "seed", "step", "grid", "set", "engine"}
 _NO_BOUNDS = {"v_min": 0.0, "v_mo": 0.0, "sound_speed": 1.0}  # a parameter axis names no speed bound
 
 
@@ -199,7 +199,8 @@ def run_flight(task: dict, reuse: bool = True) -> dict:
     Parameters
     ----------
     task : dict
-        ``{"ssp", "case" (FlightCase JSON), "step"}`` (see `tasks`).
+        ``{"ssp", "case" (FlightCase JSON), "step"}`` (see `tasks`), and optionally ``"engine"``
+        (`flight.fly`'s; "fmi" if not given).
     reuse : bool
         Keep the package's FMUs in the process for the next case (`flight.fly`).
 
@@ -217,7 +218,7 @@ def run_flight(task: dict, reuse: bool = True) -> dict:
         try:
             if not Path(task["ssp"]).is_file():
                 raise FileNotFoundError(f"{task['ssp']} not found on {socket.gethostname()}")
-            result = fly(task["ssp"], case.overrides(), case.stop_time, task["step"], reuse)
+            result = fly(task["ssp"], case.overrides(), case.stop_time, task["step"], reuse, task.get("engine", "fmi"))
             found = checks(case, result)
             row = {"status": "ok", "passed": int(all(c.passed for c in found))}
             row["reach_checked"] = int(any(c.rule == "final_altitude_error" for c in found))

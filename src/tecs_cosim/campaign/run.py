@@ -16,6 +16,7 @@ from .cases import Case, case_columns, expand
 from .cluster import client
 from .flight import one_line, run_case, tasks
 from .hostile import HostileCampaign
+from ..in_process import ENGINES
 from .spec import TRIM_AXES, Campaign, CampaignError, read
 from .table import TABLE, ResultTable, column_rank
 
@@ -130,6 +131,7 @@ def run_campaign(
     retry_failed: bool = False,
     progress: bool = True,
     case_function=None,
+    engine: str | None = None,
 ) -> CampaignRun:
     """Run the campaign's cases not yet in `<out>/cases.csv` and append each as it finishes.
 
@@ -150,9 +152,13 @@ def run_campaign(
     case_function : callable, optional
         What the workers call per task (default: the kind's, `flight.run_case` or
         `hostile.run_flight`; a test substitutes one).
+    engine : str, optional
+        How the workers run the FMUs (`engine_of`): "fmi" or "python"; default the file's `engine`,
+        else "fmi". Every case's result is the same bit for bit; a case is the same case either way.
     """
     from tqdm import tqdm
 
+    engine = engine_of(campaign, engine)
     cases, make_tasks, kind_function, columns, rank = _plan(campaign, dist)
     case_function = case_function or kind_function
     out = Path(out)
@@ -191,7 +197,8 @@ def run_campaign(
 
             t0 = time.perf_counter()
             try:
-                ran, interrupted = _fly_on_dask(dask_client, todo, make_tasks(todo), case_function, record)
+                todo_tasks = [task | {"engine": engine} for task in make_tasks(todo)]
+                ran, interrupted = _fly_on_dask(dask_client, todo, todo_tasks, case_function, record)
             finally:
                 elapsed = time.perf_counter() - t0
                 bar.close()
@@ -203,6 +210,16 @@ def run_campaign(
     return CampaignRun(
         campaign.name, cases, rows, limits, ran, len(cases) - len(todo), elapsed, startup, out, interrupted
     )
+
+
+def engine_of(campaign: Campaign | HostileCampaign, chosen: str | None = None) -> str:
+    """The engine the workers run the FMUs with: `chosen` (the command line's), else the file's
+    `engine`, else "fmi" (through fmpy and each FMU's binary; "python": the FMUs' Python objects in
+    the worker's process, `tecs_cosim.in_process`). CampaignError for another value."""
+    engine = chosen if chosen is not None else campaign.source.get("engine", "fmi")
+    if engine not in ENGINES:
+        raise CampaignError(f"engine {engine!r}: one of {', '.join(ENGINES)}")
+    return engine
 
 
 def _fly_on_dask(dask_client, todo: list, tasks, case_function, record) -> tuple[int, bool]:

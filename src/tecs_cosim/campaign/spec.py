@@ -28,6 +28,7 @@ _TOP_KEYS = {
     "grid",
     "random",
     "set",
+    "engine",
 }
 # any values for "v_min", "v_mo" and the speed of sound: whether an axis's values parse does not
 # depend on them
