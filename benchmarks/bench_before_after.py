@@ -39,19 +39,19 @@ _FIGURES = {
     "floor": re.compile(r"\(the floor\):\s+([\d.]+) us per step"),
 }
 _CASES = 4  # campaign cases flown per measurement (the first is not timed)
-_CASE_SCRIPT = f"""
-import os, statistics, time
+_CASE_SCRIPT = """
+import os, statistics, sys, time
 from pathlib import Path
 from bench_campaign import CAMPAIGN
 from tecs_cosim.campaign.cases import expand
 from tecs_cosim.campaign.flight import release_kept, run_case, tasks
 from tecs_cosim.campaign.spec import Campaign
 campaign = Campaign.from_dict(CAMPAIGN)
-packages = {{s: Path("../dist", s + ".ssp").resolve() for s in campaign.scenarios}}
+packages = {s: Path("../dist", s + ".ssp").resolve() for s in campaign.scenarios}
 cpu = []
-for task in tasks(campaign, packages, expand(campaign))[:{_CASES}]:
+for task in tasks(campaign, packages, expand(campaign))[:CASES]:
     started = time.process_time()
-    assert run_case(task)["row"]["status"] == "ok"
+    assert run_case(task | {"engine": sys.argv[1]})["row"]["status"] == "ok"
     cpu.append(time.process_time() - started)
 release_kept()
 print("case CPU", statistics.median(cpu[1:]), "s", flush=True)
@@ -89,15 +89,20 @@ def run(folder: Path, command: list[str], cwd: Path) -> str:
 def measure(folder: Path, seconds: float, campaign: bool, clock: str = "wall") -> dict:
     """(a), (b) and the floor [us per step] of the revision exported in `folder`; with `campaign`,
     the median process (CPU) time [s] of a case of bench_campaign.py's campaign (two 300 s runs,
-    FMUs kept between cases, as a campaign's worker flies them)."""
+    FMUs kept between cases, as a campaign's worker flies them), through FMI ("case") and, for a
+    revision that has it, with the in-process engine ("case python")."""
     bench = folder / "benchmarks"
     dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds), "--clock", clock]
     text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
     text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
     figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
     if campaign:
-        text = run(folder, [sys.executable, "-c", _CASE_SCRIPT], bench)
+        script = _CASE_SCRIPT.replace("CASES", str(_CASES))
+        text = run(folder, [sys.executable, "-c", script, "fmi"], bench)
         figures["case"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
+        if (folder / "src" / "tecs_cosim" / "in_process.py").is_file():  # a revision with the in-process engine
+            text = run(folder, [sys.executable, "-c", script, "python"], bench)
+            figures["case python"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
     return figures
 
 
@@ -106,6 +111,11 @@ def line(label: str, f: dict) -> str:
         f"{label:>8}: (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
         f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}  {20000.0 / f['b']:4.0f} x real time"
         + (f";  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
+        + (
+            f"; in process {f['case python']:.2f} s = {60.0 / f['case python']:.1f} cases/min/worker"
+            if "case python" in f
+            else ""
+        )
     )
 
 
@@ -131,12 +141,13 @@ def main() -> None:
                 samples[label].append(measure(folder, args.seconds, args.campaign, args.clock))
                 print(line(label, samples[label][-1]))
         print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run, {args.clock} time:")
-        keys = list(samples["before"][0])
-        medians = {label: {k: statistics.median(f[k] for f in s) for k in keys} for label, s in samples.items()}
+        medians = {label: {k: statistics.median(f[k] for f in s) for k in s[0]} for label, s in samples.items()}
         for label, f in medians.items():
             print(line(label, f))
         before, after = medians["before"], medians["after"]
-        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in keys))
+        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in before if k in after))
+        if "case python" in after and "case" in before:
+            print(f"after in process / before: case {after['case python'] / before['case']:.2f}")
 
 
 if __name__ == "__main__":
