@@ -224,12 +224,14 @@ class InProcessInstance(FmuInstance):
         int_vr = [v.valueReference for v in self.integers]
         bool_vr = [v.valueReference for v in self.booleans]
         real_view = latest[offset : offset + n]
-        int_view = latest[offset + n : offset + n + ni]
-        self._bool_view = bool_view = latest[offset + n + ni : offset + n + ni + nb]
+        int_slots = range(offset + n, offset + n + ni)
+        bool_slots = range(offset + n + ni, offset + n + ni + nb)
+        low, high = _INT32
+        self._bool_view = latest[offset + n + ni : offset + n + ni + nb]
         self.inputs = list(inputs)
         n_in = len(inputs)
         in_vr = [v.valueReference for v in inputs]
-        take, source_index = latest.take, np.array(sources, dtype=np.intp)
+        source_index = np.array(sources, dtype=np.intp)
         name = self.name
 
         def read_outputs() -> None:
@@ -247,17 +249,19 @@ class InProcessInstance(FmuInstance):
                         drain()
                     if len(values) != ni:
                         raise Fallback(f"{name}: fmi2GetInteger gave {len(values)} values for {ni}")
-                    values = list(map(index, values))  # PyLong_AsLong: an integer, never a float
-                    if not (_INT32[0] <= min(values) and max(values) <= _INT32[1]):
-                        raise Fallback(f"{name}: fmi2GetInteger: a value beyond an fmi2Integer: {values}")
-                    int_view[...] = values
+                    for k, value in zip(int_slots, values):  # one by one: cheaper than numpy's for a few
+                        value = index(value)  # PyLong_AsLong: an integer, never a float
+                        if not low <= value <= high:
+                            raise Fallback(f"{name}: fmi2GetInteger: {value} is beyond an fmi2Integer")
+                        latest[k] = value
                 if nb:
                     values = get_bool(bool_vr)
                     if queue:
                         drain()
                     if len(values) != nb:
                         raise Fallback(f"{name}: fmi2GetBoolean gave {len(values)} values for {nb}")
-                    bool_view[...] = list(map(truth, values))  # PyObject_IsTrue: fmi2True 1, fmi2False 0
+                    for k, value in zip(bool_slots, values):
+                        latest[k] = truth(value)  # PyObject_IsTrue: fmi2True 1, fmi2False 0
             except Fallback:
                 raise
             except Exception as error:
@@ -267,7 +271,7 @@ class InProcessInstance(FmuInstance):
             """Set the connected inputs from the shared row of latest values."""
             if n_in:
                 try:
-                    set_real(in_vr, take(source_index, mode="clip").tolist())
+                    set_real(in_vr, latest[source_index].tolist())
                     if queue:
                         drain()
                 except Fallback:
