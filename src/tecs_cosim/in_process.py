@@ -67,7 +67,9 @@ def _export_library_digest() -> str | None:
     if distribution.version != PYTHONFMU_VERSION:
         return None
     folder = f"pythonfmu/resources/binaries/{fmi_platform}/"
-    found = [f for f in distribution.files or [] if str(f).startswith(folder) and str(f).endswith(sharedLibraryExtension)]
+    found = [
+        f for f in distribution.files or [] if str(f).startswith(folder) and str(f).endswith(sharedLibraryExtension)
+    ]
     if len(found) != 1:
         return None
     return hashlib.sha256(Path(distribution.locate_file(found[0])).read_bytes()).hexdigest()
@@ -158,33 +160,42 @@ class PythonSlave:
 
     # fmpy's FMU2Slave calls, with its conversions of the arguments
     def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):  # noqa: N802, N803 (fmpy's names)
+        """fmi2SetupExperiment (the times as doubles)."""
         as_double = fmi2Real
         stop = None if stopTime is None else as_double(stopTime).value
         tol = None if tolerance is None else as_double(tolerance).value
         self._call(self.obj.setup_experiment, as_double(startTime).value, stop, tol)
 
     def enterInitializationMode(self):  # noqa: N802
+        """fmi2EnterInitializationMode."""
         self._call(self.obj.enter_initialization_mode)
 
     def exitInitializationMode(self):  # noqa: N802
+        """fmi2ExitInitializationMode."""
         self._call(self.obj.exit_initialization_mode)
 
     def terminate(self):
+        """fmi2Terminate."""
         self._call(self.obj.terminate)
 
     def freeInstance(self):  # noqa: N802
+        """fmi2FreeInstance: the object dropped."""
         self.obj = self.queue = None
 
     def setReal(self, vr, value):  # noqa: N802
+        """fmi2SetReal: the values as doubles."""
         self._call(self.obj.set_real, list(vr), list((fmi2Real * len(vr))(*value)))
 
     def setInteger(self, vr, value):  # noqa: N802
+        """fmi2SetInteger: the values as fmi2Integers (int32)."""
         self._call(self.obj.set_integer, list(vr), list((fmi2Integer * len(vr))(*value)))
 
     def setBoolean(self, vr, value):  # noqa: N802
+        """fmi2SetBoolean: the values as fmi2Booleans, then Python bools (PyBool_FromLong)."""
         self._call(self.obj.set_boolean, list(vr), [bool(x) for x in (fmi2Boolean * len(vr))(*value)])
 
     def setString(self, vr, value):  # noqa: N802
+        """fmi2SetString: the texts as C strings (up to a NUL), decoded as UTF-8."""
         texts = [None if s is None else ctypes.c_char_p(s.encode("utf-8")).value.decode("utf-8") for s in value]
         self._call(self.obj.set_string, list(vr), texts)
 
@@ -234,33 +245,27 @@ class InProcessInstance(FmuInstance):
         source_index = np.array(sources, dtype=np.intp)
         name = self.name
 
+        def got(values, count: int, call: str):
+            """`values` from the FMU's `call` (fmi2GetReal, ...), after its messages; Fallback if
+            they are not `count` (the binary would read past the list)."""
+            if queue:
+                drain()
+            if len(values) != count:
+                raise Fallback(f"{name}: {call} gave {len(values)} values for {count}")
+            return values
+
         def read_outputs() -> None:
             """Read every output into its place in the shared row of latest values."""
             try:
-                reals = get_real(out_vr)
-                if queue:
-                    drain()
-                if len(reals) != n:
-                    raise Fallback(f"{name}: fmi2GetReal gave {len(reals)} values for {n}")
-                real_view[...] = reals
+                real_view[...] = got(get_real(out_vr), n, "fmi2GetReal")
                 if ni:
-                    values = get_int(int_vr)
-                    if queue:
-                        drain()
-                    if len(values) != ni:
-                        raise Fallback(f"{name}: fmi2GetInteger gave {len(values)} values for {ni}")
-                    for k, value in zip(int_slots, values):  # one by one: cheaper than numpy's for a few
+                    for k, value in zip(int_slots, got(get_int(int_vr), ni, "fmi2GetInteger")):
                         value = index(value)  # PyLong_AsLong: an integer, never a float
                         if not low <= value <= high:
                             raise Fallback(f"{name}: fmi2GetInteger: {value} is beyond an fmi2Integer")
                         latest[k] = value
                 if nb:
-                    values = get_bool(bool_vr)
-                    if queue:
-                        drain()
-                    if len(values) != nb:
-                        raise Fallback(f"{name}: fmi2GetBoolean gave {len(values)} values for {nb}")
-                    for k, value in zip(bool_slots, values):
+                    for k, value in zip(bool_slots, got(get_bool(bool_vr), nb, "fmi2GetBoolean")):
                         latest[k] = truth(value)  # PyObject_IsTrue: fmi2True 1, fmi2False 0
             except Fallback:
                 raise
@@ -309,11 +314,3 @@ class InProcessInstance(FmuInstance):
         """A new object of the FMU's class and a new log (fmi2Reset in pythonfmu)."""
         self.log.clear()
         self.slave.reset()
-
-    def free(self) -> None:
-        """fmi2Terminate and the object dropped."""
-        if self.slave is None:
-            return
-        self.terminate()
-        self.slave.freeInstance()
-        self.slave = None

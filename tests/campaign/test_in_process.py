@@ -42,11 +42,15 @@ RUNS = [
 ]
 
 
-def _run(call):
+def _run(function, *args, **kwargs):
     try:
-        return call()
+        return function(*args, **kwargs)
     except RunError as error:
         return error
+
+
+def _alone(ssp, overrides: dict, stop: float, engine: str):
+    return Runner(ssp, overrides).run(stop, STEP, engine=engine)
 
 
 def _same(a, b) -> str:
@@ -83,13 +87,13 @@ def test_in_process_runs_are_the_fmi_runs_bit_for_bit(fmu_dir, monkeypatch):
 
     monkeypatch.setattr(Runner, "_run", watched)
     seen = []
-    for package, overrides, stop, expected, way in RUNS:
+    for package, overrides, stop, _, _ in RUNS:
         ssp = fmu_dir / f"{package}.ssp"
         before = len(fell_back)
-        kept = _run(lambda: fly(ssp, overrides, stop, STEP, engine="python"))  # kept between runs
-        alone = _run(lambda: Runner(ssp, overrides).run(stop, STEP, engine="python"))  # made for the run
+        kept = _run(fly, ssp, overrides, stop, STEP, engine="python")  # FMUs kept between runs
+        alone = _run(_alone, ssp, overrides, stop, "python")  # FMUs made for the run
         handed = len(fell_back) - before
-        fmi = _run(lambda: Runner(ssp, overrides).run(stop, STEP))  # what `tecs-cosim run` flies
+        fmi = _run(_alone, ssp, overrides, stop, "fmi")  # what `tecs-cosim run` flies
         for result in (kept, alone):
             assert not _same(result, fmi), (package, overrides, _same(result, fmi))
         seen.append((_outcome(fmi), "handed to FMI" if handed == 2 else "in process" if handed == 0 else handed))

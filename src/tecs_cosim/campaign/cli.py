@@ -8,9 +8,9 @@ from pathlib import Path
 
 from ..cli import add_shared_options, run_command_line
 from ..exit_codes import BAD_INPUT, INTERRUPTED, OK
+from ..in_process import ENGINES
 from . import hostile
 from .cases import expand, overrides
-from ..in_process import ENGINES
 from .run import engine_of, load, run_campaign
 from .spec import CampaignError
 from .summary import SUMMARY, exceedance, hostile_lines, summarize, summarize_hostile, summary_lines

@@ -11,12 +11,12 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..in_process import ENGINES
 from . import hostile
 from .cases import Case, case_columns, expand
 from .cluster import client
 from .flight import one_line, run_case, tasks
 from .hostile import HostileCampaign
-from ..in_process import ENGINES
 from .spec import TRIM_AXES, Campaign, CampaignError, read
 from .table import TABLE, ResultTable, column_rank
 
