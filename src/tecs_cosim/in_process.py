@@ -200,6 +200,21 @@ class PythonSlave:
         self._call(self.obj.set_string, list(vr), texts)
 
 
+def _guarded(name: str, call):
+    """`call` with any exception but Fallback raised as Fallback (naming the instance `name`)."""
+
+    def guarded() -> None:
+        try:
+            call()
+        except Fallback:
+            raise
+        except Exception as error:
+            raise Fallback(f"{name}: {type(error).__name__}: {error}") from error
+
+    guarded.__doc__ = call.__doc__
+    return guarded
+
+
 class _NotInProcess(Exception):
     """The FMU is not one this engine runs (`runs_in_process`)."""
 
@@ -254,52 +269,53 @@ class InProcessInstance(FmuInstance):
                 raise Fallback(f"{name}: {call} gave {len(values)} values for {count}")
             return values
 
-        def read_outputs() -> None:
+        # The calls themselves, unguarded (any exception: Fallback, by `guarded` or in exchange_step,
+        # which makes a step's calls in one function: a call per layer costs as much as the work)
+        def read() -> None:
             """Read every output into its place in the shared row of latest values."""
-            try:
-                real_view[...] = got(get_real(out_vr), n, "fmi2GetReal")
-                if ni:
-                    for k, value in zip(int_slots, got(get_int(int_vr), ni, "fmi2GetInteger")):
-                        value = index(value)  # PyLong_AsLong: an integer, never a float
-                        if not low <= value <= high:
-                            raise Fallback(f"{name}: fmi2GetInteger: {value} is beyond an fmi2Integer")
-                        latest[k] = value
-                if nb:
-                    for k, value in zip(bool_slots, got(get_bool(bool_vr), nb, "fmi2GetBoolean")):
-                        latest[k] = truth(value)  # PyObject_IsTrue: fmi2True 1, fmi2False 0
-            except Fallback:
-                raise
-            except Exception as error:
-                raise Fallback(f"{name}: {type(error).__name__}: {error}") from error
+            reals = get_real(out_vr)
+            if queue:
+                drain()
+            if len(reals) != n:
+                raise Fallback(f"{name}: fmi2GetReal gave {len(reals)} values for {n}")
+            real_view[...] = reals
+            if ni:
+                for k, value in zip(int_slots, got(get_int(int_vr), ni, "fmi2GetInteger")):  # one by one
+                    value = index(value)  # PyLong_AsLong: an integer, never a float
+                    if not low <= value <= high:
+                        raise Fallback(f"{name}: fmi2GetInteger: {value} is beyond an fmi2Integer")
+                    latest[k] = value
+            if nb:
+                for k, value in zip(bool_slots, got(get_bool(bool_vr), nb, "fmi2GetBoolean")):
+                    latest[k] = truth(value)  # PyObject_IsTrue: fmi2True 1, fmi2False 0
 
-        def write_inputs() -> None:
+        def write() -> None:
             """Set the connected inputs from the shared row of latest values."""
             if n_in:
-                try:
-                    set_real(in_vr, latest[source_index].tolist())
-                    if queue:
-                        drain()
-                except Fallback:
-                    raise
-                except Exception as error:
-                    raise Fallback(f"{name}: {type(error).__name__}: {error}") from error
+                set_real(in_vr, latest[source_index].tolist())
+                if queue:
+                    drain()
 
         def exchange_step(t: float, step: float) -> None:
             """Set the inputs, fmi2DoStep from `t` [s] over `step` [s], read the outputs."""
-            write_inputs()
             try:
+                if n_in:
+                    set_real(in_vr, latest[source_index].tolist())
+                    if queue:
+                        drain()
                 taken = do_step(t, step)
                 if queue:
                     drain()
-                taken = bool(taken)
+                if taken:  # PyObject_IsTrue
+                    read()
+                    return
             except Fallback:
                 raise
             except Exception as error:
                 raise Fallback(f"{name}: {type(error).__name__}: {error}") from error
-            if not taken:
-                raise FMICallException(function="fmi2DoStep", status=fmi2Discard)
-            read_outputs()
+            raise FMICallException(function="fmi2DoStep", status=fmi2Discard)
 
+        read_outputs, write_inputs = _guarded(name, read), _guarded(name, write)
         self.read_outputs, self.write_inputs, self.exchange_step = read_outputs, write_inputs, exchange_step
 
     def terminate(self) -> None:
