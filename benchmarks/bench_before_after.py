@@ -1,10 +1,11 @@
 """Two revisions of the project side by side in one run: (a) the packages in one loop, (b) the
 runner, the FMI floor (the runner on FMUs that compute nothing), their ratios and the real-time
 factor, and with `--campaign` the process time of a campaign case; each revision measured in
-turn, repeat after repeat, so that a change of the machine's load falls on both.
+turn, repeat after repeat (the order reversed every other repeat, the campaign case's engines
+too), so that a change of the machine's load falls on both.
 
     python benchmarks/bench_before_after.py [--before main] [--after HEAD] [--seconds 100] [--repeats 3]
-                                            [--campaign] [--clock wall|cpu]
+                                            [--campaign | --cases-only] [--clock wall|cpu]
 
 Each revision is exported from git (`git archive`, committed files only) into a temporary folder,
 its FMUs and packages built there with its own build, and the benchmarks run with that folder's
@@ -86,31 +87,43 @@ def run(folder: Path, command: list[str], cwd: Path) -> str:
     return done.stdout
 
 
-def measure(folder: Path, seconds: float, campaign: bool, clock: str = "wall") -> dict:
-    """(a), (b) and the floor [us per step] of the revision exported in `folder`; with `campaign`,
-    the median process (CPU) time [s] of a case of bench_campaign.py's campaign (two 300 s runs,
-    FMUs kept between cases, as a campaign's worker flies them), through FMI ("case") and, for a
-    revision that has it, with the in-process engine ("case python")."""
+def measure(
+    folder: Path, seconds: float, campaign: bool, clock: str = "wall", steps: bool = True, python_first: bool = False
+) -> dict:
+    """(a), (b) and the floor [us per step] of the revision exported in `folder` (unless not
+    `steps`); with `campaign`, the median process (CPU) time [s] of a case of bench_campaign.py's
+    campaign (two 300 s runs, FMUs kept between cases, as a campaign's worker flies them), through
+    FMI ("case") and, for a revision that has it, with the in-process engine ("case python"), in
+    that order or the other (`python_first`)."""
     bench = folder / "benchmarks"
-    dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds), "--clock", clock]
-    text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
-    text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
-    figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
+    figures = {}
+    if steps:
+        dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds), "--clock", clock]
+        text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
+        text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
+        figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
     if campaign:
         script = _CASE_SCRIPT.replace("CASES", str(_CASES))
-        text = run(folder, [sys.executable, "-c", script, "fmi"], bench)
-        figures["case"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
+        engines = {"case": "fmi"}
         if (folder / "src" / "tecs_cosim" / "in_process.py").is_file():  # a revision with the in-process engine
-            text = run(folder, [sys.executable, "-c", script, "python"], bench)
-            figures["case python"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
+            engines = {"case python": "python", "case": "fmi"} if python_first else engines | {"case python": "python"}
+        for key, engine in engines.items():
+            text = run(folder, [sys.executable, "-c", script, engine], bench)
+            figures[key] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
     return figures
 
 
 def line(label: str, f: dict) -> str:
     return (
-        f"{label:>8}: (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
-        f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}  {20000.0 / f['b']:4.0f} x real time"
-        + (f";  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
+        f"{label:>8}:"
+        + (
+            f" (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
+            f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}"
+            f"  {20000.0 / f['b']:4.0f} x real time;"
+            if "a" in f
+            else ""
+        )
+        + (f"  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
         + (
             f"; in process {f['case python']:.2f} s = {60.0 / f['case python']:.1f} cases/min/worker"
             if "case python" in f
@@ -126,6 +139,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=100.0, help="simulated time per run [s]")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--campaign", action="store_true", help="also the CPU time of a campaign case")
+    parser.add_argument(
+        "--cases-only", action="store_true", help="only the CPU time of a campaign case (no (a), (b) and floor)"
+    )
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="wall time or processor time")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench_before_after_") as tmp:
@@ -137,9 +153,13 @@ def main() -> None:
         samples: dict[str, list[dict]] = {label: [] for label in folders}
         for k in range(args.repeats):
             print(f"repeat {k + 1}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-            for label, folder in folders.items():
-                samples[label].append(measure(folder, args.seconds, args.campaign, args.clock))
-                print(line(label, samples[label][-1]))
+            order = list(folders.items()) if k % 2 == 0 else list(folders.items())[::-1]  # alternate who goes first
+            for label, folder in order:
+                figures = measure(
+                    folder, args.seconds, args.campaign or args.cases_only, args.clock, not args.cases_only, k % 2 == 1
+                )
+                samples[label].append(figures)
+                print(line(label, figures))
         print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run, {args.clock} time:")
         medians = {label: {k: statistics.median(f[k] for f in s) for k in s[0]} for label, s in samples.items()}
         for label, f in medians.items():
