@@ -160,7 +160,9 @@ def main() -> None:
                 )
                 samples[label].append(figures)
                 print(line(label, figures))
-        print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run, {args.clock} time:")
+        runs = f"{args.seconds:g} s simulated per run, {args.clock} time"
+        runs = "a campaign case's CPU time" if args.cases_only else runs
+        print(f"median of {args.repeats} repeats, {runs}:")
         medians = {label: {k: statistics.median(f[k] for f in s) for k in s[0]} for label, s in samples.items()}
         for label, f in medians.items():
             print(line(label, f))
