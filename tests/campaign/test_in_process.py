@@ -12,6 +12,8 @@ from tecs_cosim import in_process
 from tecs_cosim.campaign import flight
 from tecs_cosim.campaign.flight import fly, release_kept, run_case
 from tecs_cosim.campaign.hostile import PACKAGE
+from tecs_cosim.campaign.run import engine_of
+from tecs_cosim.campaign.spec import Campaign, CampaignError
 from tecs_cosim.flight_properties import FlightCase
 from tecs_cosim.runner import Instances, RunError, Runner
 
@@ -129,3 +131,12 @@ def test_a_campaign_case_is_the_same_row_with_either_engine(fmu_dir):
 def test_an_unknown_engine_is_refused(fmu_dir):
     with pytest.raises(ValueError, match="engine 'native'"):
         Instances(Runner(fmu_dir / "airspeed-step.ssp"), "native")
+
+
+def test_the_engine_comes_from_the_command_line_else_the_file_else_fmi():
+    plain = {"scenarios": ["airspeed-step"], "grid": {"altitude": [3000.0]}}
+    assert engine_of(Campaign.from_dict(plain)) == "fmi"
+    assert engine_of(Campaign.from_dict(plain | {"engine": "python"})) == "python"
+    assert engine_of(Campaign.from_dict(plain | {"engine": "python"}), "fmi") == "fmi"
+    with pytest.raises(CampaignError, match="engine 'native': one of fmi, python"):
+        engine_of(Campaign.from_dict(plain | {"engine": "native"}))
