@@ -1,10 +1,11 @@
 """Two revisions of the project side by side in one run: (a) the packages in one loop, (b) the
 runner, the FMI floor (the runner on FMUs that compute nothing), their ratios and the real-time
 factor, and with `--campaign` the process time of a campaign case; each revision measured in
-turn, repeat after repeat, so that a change of the machine's load falls on both.
+turn, repeat after repeat (the order reversed every other repeat, the campaign case's engines
+too), so that a change of the machine's load falls on both.
 
     python benchmarks/bench_before_after.py [--before main] [--after HEAD] [--seconds 100] [--repeats 3]
-                                            [--campaign] [--clock wall|cpu]
+                                            [--campaign | --cases-only] [--clock wall|cpu]
 
 Each revision is exported from git (`git archive`, committed files only) into a temporary folder,
 its FMUs and packages built there with its own build, and the benchmarks run with that folder's
@@ -39,19 +40,19 @@ _FIGURES = {
     "floor": re.compile(r"\(the floor\):\s+([\d.]+) us per step"),
 }
 _CASES = 4  # campaign cases flown per measurement (the first is not timed)
-_CASE_SCRIPT = f"""
-import os, statistics, time
+_CASE_SCRIPT = """
+import os, statistics, sys, time
 from pathlib import Path
 from bench_campaign import CAMPAIGN
 from tecs_cosim.campaign.cases import expand
 from tecs_cosim.campaign.flight import release_kept, run_case, tasks
 from tecs_cosim.campaign.spec import Campaign
 campaign = Campaign.from_dict(CAMPAIGN)
-packages = {{s: Path("../dist", s + ".ssp").resolve() for s in campaign.scenarios}}
+packages = {s: Path("../dist", s + ".ssp").resolve() for s in campaign.scenarios}
 cpu = []
-for task in tasks(campaign, packages, expand(campaign))[:{_CASES}]:
+for task in tasks(campaign, packages, expand(campaign))[:CASES]:
     started = time.process_time()
-    assert run_case(task)["row"]["status"] == "ok"
+    assert run_case(task | {"engine": sys.argv[1]})["row"]["status"] == "ok"
     cpu.append(time.process_time() - started)
 release_kept()
 print("case CPU", statistics.median(cpu[1:]), "s", flush=True)
@@ -86,26 +87,48 @@ def run(folder: Path, command: list[str], cwd: Path) -> str:
     return done.stdout
 
 
-def measure(folder: Path, seconds: float, campaign: bool, clock: str = "wall") -> dict:
-    """(a), (b) and the floor [us per step] of the revision exported in `folder`; with `campaign`,
-    the median process (CPU) time [s] of a case of bench_campaign.py's campaign (two 300 s runs,
-    FMUs kept between cases, as a campaign's worker flies them)."""
+def measure(
+    folder: Path, seconds: float, campaign: bool, clock: str = "wall", steps: bool = True, python_first: bool = False
+) -> dict:
+    """(a), (b) and the floor [us per step] of the revision exported in `folder` (unless not
+    `steps`); with `campaign`, the median process (CPU) time [s] of a case of bench_campaign.py's
+    campaign (two 300 s runs, FMUs kept between cases, as a campaign's worker flies them), through
+    FMI ("case") and, for a revision that has it, with the in-process engine ("case python"), in
+    that order or the other (`python_first`)."""
     bench = folder / "benchmarks"
-    dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds), "--clock", clock]
-    text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
-    text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
-    figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
+    figures = {}
+    if steps:
+        dist = ["--dist", str(folder / "dist"), "--seconds", str(seconds), "--clock", clock]
+        text = run(folder, [sys.executable, "bench_cosimulation.py", *dist], bench)
+        text += run(folder, [sys.executable, "bench_fmi_floor.py", *dist], bench)
+        figures = {k: float(p.search(text).group(1)) for k, p in _FIGURES.items()}
     if campaign:
-        text = run(folder, [sys.executable, "-c", _CASE_SCRIPT], bench)
-        figures["case"] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
+        script = _CASE_SCRIPT.replace("CASES", str(_CASES))
+        engines = {"case": "fmi"}
+        if (folder / "src" / "tecs_cosim" / "in_process.py").is_file():  # a revision with the in-process engine
+            engines = {"case python": "python", "case": "fmi"} if python_first else engines | {"case python": "python"}
+        for key, engine in engines.items():
+            text = run(folder, [sys.executable, "-c", script, engine], bench)
+            figures[key] = float(re.search(r"case CPU ([\d.e-]+) s", text).group(1))
     return figures
 
 
 def line(label: str, f: dict) -> str:
     return (
-        f"{label:>8}: (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
-        f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}  {20000.0 / f['b']:4.0f} x real time"
-        + (f";  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
+        f"{label:>8}:"
+        + (
+            f" (a) {f['a']:6.1f}  (b) {f['b']:6.1f}  floor {f['floor']:5.1f} us per step;"
+            f"  (b)/(a) {f['b'] / f['a']:4.2f}  floor/(b) {f['floor'] / f['b']:4.2f}"
+            f"  {20000.0 / f['b']:4.0f} x real time;"
+            if "a" in f
+            else ""
+        )
+        + (f"  case {f['case']:.2f} s CPU = {60.0 / f['case']:.1f} cases/min/worker" if "case" in f else "")
+        + (
+            f"; in process {f['case python']:.2f} s = {60.0 / f['case python']:.1f} cases/min/worker"
+            if "case python" in f
+            else ""
+        )
     )
 
 
@@ -116,6 +139,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=100.0, help="simulated time per run [s]")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--campaign", action="store_true", help="also the CPU time of a campaign case")
+    parser.add_argument(
+        "--cases-only", action="store_true", help="only the CPU time of a campaign case (no (a), (b) and floor)"
+    )
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="wall time or processor time")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench_before_after_") as tmp:
@@ -127,16 +153,23 @@ def main() -> None:
         samples: dict[str, list[dict]] = {label: [] for label in folders}
         for k in range(args.repeats):
             print(f"repeat {k + 1}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-            for label, folder in folders.items():
-                samples[label].append(measure(folder, args.seconds, args.campaign, args.clock))
-                print(line(label, samples[label][-1]))
-        print(f"median of {args.repeats} repeats, {args.seconds:g} s simulated per run, {args.clock} time:")
-        keys = list(samples["before"][0])
-        medians = {label: {k: statistics.median(f[k] for f in s) for k in keys} for label, s in samples.items()}
+            order = list(folders.items()) if k % 2 == 0 else list(folders.items())[::-1]  # alternate who goes first
+            for label, folder in order:
+                figures = measure(
+                    folder, args.seconds, args.campaign or args.cases_only, args.clock, not args.cases_only, k % 2 == 1
+                )
+                samples[label].append(figures)
+                print(line(label, figures))
+        runs = f"{args.seconds:g} s simulated per run, {args.clock} time"
+        runs = "a campaign case's CPU time" if args.cases_only else runs
+        print(f"median of {args.repeats} repeats, {runs}:")
+        medians = {label: {k: statistics.median(f[k] for f in s) for k in s[0]} for label, s in samples.items()}
         for label, f in medians.items():
             print(line(label, f))
         before, after = medians["before"], medians["after"]
-        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in keys))
+        print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in before if k in after))
+        if "case python" in after and "case" in before:
+            print(f"after in process / before: case {after['case python'] / before['case']:.2f}")
 
 
 if __name__ == "__main__":
