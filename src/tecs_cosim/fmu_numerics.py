@@ -20,6 +20,7 @@ from bisect import bisect_right
 
 __all__ = [
     "GOLDEN",
+    "BilinearTables",
     "bilinear",
     "bilinear_tables",
     "bracket",
@@ -113,6 +114,58 @@ def bilinear_tables(xs, ys, tables, x: float, y: float) -> list:
         low = row0[i] + wx * (row0[i + 1] - row0[i])
         values.append(low + wy * (row1[i] + wx * (row1[i + 1] - row1[i]) - low))
     return values
+
+
+class BilinearTables:
+    """`bilinear_tables` on fixed grids and tables, for a point that moves little between calls:
+    the cell of the last call and its tables' corner values and differences are kept, so that
+    inside it a call only weighs them. The same operations on the same values as
+    `bilinear_tables`: every result is the same, bit for bit.
+
+    Parameters
+    ----------
+    xs, ys : sequence of float
+        The column and row grids, as for `bilinear` (they and the tables must not change).
+    tables : sequence of tables
+        Each table[j][i] the value at (xs[i], ys[j]).
+    """
+
+    def __init__(self, xs, ys, tables):
+        self.xs, self.ys, self.tables = xs, ys, tables
+        # the last cell along each grid: (knot i, knot i + 1, i, their difference); none yet
+        self._x = self._y = (math.inf, -math.inf, -1, 1.0)
+        self._i = self._j = -1  # the cell of `_corners`
+        self._corners = ()  # per table: table[j][i], its difference along x, table[j + 1][i], its difference
+
+    def __call__(self, x: float, y: float) -> list:
+        """The value of each table at (x, y), as `bilinear_tables(xs, ys, tables, x, y)`.
+
+        In the last call's cell, x0 <= x < x1, the weight (x - x0) / (x1 - x0) is `bracket`'s;
+        at x = x0 = xs[0] too (its clamp gives the same 0.0), and any other x is bracketed anew.
+        """
+        x0, x1, i, dx = self._x
+        if x0 <= x < x1:
+            wx = (x - x0) / dx
+        else:
+            i, wx = self._bracket(self.xs, x, "_x")
+        y0, y1, j, dy = self._y
+        if y0 <= y < y1:
+            wy = (y - y0) / dy
+        else:
+            j, wy = self._bracket(self.ys, y, "_y")
+        if i != self._i or j != self._j:
+            self._i, self._j = i, j
+            self._corners = [
+                (row0[i], row0[i + 1] - row0[i], row1[i], row1[i + 1] - row1[i])
+                for row0, row1 in ((table[j], table[j + 1]) for table in self.tables)
+            ]
+        return [low + wy * (b + wx * db - low) for a, da, b, db in self._corners for low in (a + wx * da,)]
+
+    def _bracket(self, grid, x: float, kept: str) -> tuple[int, float]:
+        """`bracket(grid, x)`, keeping the cell found (as the attribute `kept`)."""
+        i, w = bracket(grid, x)
+        setattr(self, kept, (grid[i], grid[i + 1], i, grid[i + 1] - grid[i]))
+        return i, w
 
 
 # Searches

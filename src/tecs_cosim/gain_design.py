@@ -21,8 +21,9 @@ import control
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from tecs_autopilot.numerics import bilinear
 from tecs_autopilot.profile import FORMAT
-from tecs_autopilot.schedule import GAIN_NAMES, bilinear
+from tecs_autopilot.schedule import GAIN_NAMES
 from tecs_autopilot.signals import G0, PHYSICAL_RANGES, Limits, SensorLimits
 
 from .decoupling import DEVIATION_TARGET, FACTOR_RANGE, decoupled_pitch_gain

@@ -1,5 +1,6 @@
 """The inner-loop gain schedule: a table over (true airspeed, altitude), read once, interpolated
-bilinearly in pure Python and clamped at the grid edges (`numerics.bilinear`).
+bilinearly in pure Python and clamped at the grid edges (`numerics.bilinear`, whose arithmetic
+`numerics.BilinearTables` repeats with the last cell's corners kept).
 
 The table is written by the design tool (`tecs-cosim design-gains`) as JSON:
 
@@ -15,7 +16,7 @@ import json
 from pathlib import Path
 from typing import NamedTuple
 
-from .numerics import bilinear, bilinear_tables
+from .numerics import BilinearTables
 
 
 class InnerGains(NamedTuple):
@@ -56,7 +57,9 @@ class GainSchedule:
         for grid in (self.airspeeds, self.altitudes, self.stall_masses, self.stall_altitudes):
             if len(grid) < 2 or any(b <= a for a, b in zip(grid, grid[1:])):
                 raise ValueError("gain schedule grids must be increasing with at least two points")
-        self._tables = [self.gains[name] for name in GAIN_NAMES]  # in the order of InnerGains
+        # the interpolations of every step, each keeping its last cell (`numerics.BilinearTables`)
+        self._gains = BilinearTables(self.airspeeds, self.altitudes, [self.gains[name] for name in GAIN_NAMES])
+        self._stall = BilinearTables(self.stall_altitudes, self.stall_masses, [self.stall_speeds])
 
     @classmethod
     def load(cls, path: Path) -> GainSchedule:
@@ -73,8 +76,8 @@ class GainSchedule:
         altitude : float
             Altitude [m].
         """
-        return _new(InnerGains, bilinear_tables(self.airspeeds, self.altitudes, self._tables, true_airspeed, altitude))
+        return _new(InnerGains, self._gains(true_airspeed, altitude))
 
     def stall_speed(self, altitude: float, mass: float) -> float:
         """1-g stall speed (true airspeed) [m/s] at an altitude [m] and mass [kg]."""
-        return bilinear(self.stall_altitudes, self.stall_masses, self.stall_speeds, altitude, mass)
+        return self._stall(altitude, mass)[0]
