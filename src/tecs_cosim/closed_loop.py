@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
 
@@ -32,13 +33,13 @@ from .package_data import fmu_sources
 PROFILE_PATH = (
     fmu_sources() / "tecs_controller" / "profiles" / "citation2.json"
 )  # the Citation's, which the FMU bundles
-_MEASURED = Measurement._fields
+_MEASURED = itemgetter(*Measurement._fields)  # the plant's outputs that the autopilot measures, in order
 _TRACED = Commands._fields + Diagnostics._fields  # the autopilot's signals in a Trace
 
 
 def measurement(outputs: dict[str, float]) -> Measurement:
     """The autopilot's sensor view of the plant's outputs (the contract's connection names)."""
-    return Measurement._make([outputs[name] for name in _MEASURED])
+    return tuple.__new__(Measurement, _MEASURED(outputs))  # as Measurement._make, without its length check
 
 
 @dataclass

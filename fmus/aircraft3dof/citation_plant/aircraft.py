@@ -50,6 +50,14 @@ OUTPUTS = (
 )
 
 
+def _within(accepted: tuple, limits: tuple) -> tuple:
+    """The range of the commands that are accepted and within their limits: clipped to nothing."""
+    return max(accepted[0], limits[0]), min(accepted[1], limits[1])
+
+
+_THROTTLE_FREE = _within(THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS)
+
+
 class PlantError(Exception):
     """A step the plant refuses; the state is left as it was."""
 
@@ -109,6 +117,8 @@ class Aircraft:
                 f"initial mass = {mass} kg is outside [{data.basic_empty_mass}, {data.max_takeoff_mass}] kg (BEW, MTOW)"
             )
         self.data = data
+        # the elevator commands taken as they are: within the limits and the accepted range
+        self._elevator_free = _within(ELEVATOR_COMMAND_RANGE, (data.elevator_min, data.elevator_max))
         self.trim_point = trim(data, altitude, true_airspeed, mass, flight_path_angle)
         self.zero_fuel_mass, _ = data.zero_fuel_and_fuel(mass)
         self.fuel_burn = fuel_burn
@@ -131,14 +141,25 @@ class Aircraft:
         if not (math.isfinite(dt) and dt > 0.0):
             raise InputError(not_positive("communication step size", dt, "s"))
         notes: list[str] = []
-        elevator = self._checked(
-            "elevator_command",
-            elevator_command,
-            ELEVATOR_COMMAND_RANGE,
-            (self.data.elevator_min, self.data.elevator_max),
-            notes,
-        )
-        throttle = self._checked("throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes)
+        # a command within its limits (and its accepted range) is taken as it is, as `clipped` takes it
+        low, high = self._elevator_free
+        if low <= elevator_command <= high:
+            elevator = elevator_command
+        else:
+            elevator = self._checked(
+                "elevator_command",
+                elevator_command,
+                ELEVATOR_COMMAND_RANGE,
+                (self.data.elevator_min, self.data.elevator_max),
+                notes,
+            )
+        low, high = _THROTTLE_FREE
+        if low <= throttle_command <= high:
+            throttle = throttle_command
+        else:
+            throttle = self._checked(
+                "throttle_command", throttle_command, THROTTLE_COMMAND_RANGE, THROTTLE_LIMITS, notes
+            )
         if self.since_failure is not None:  # a failed engine running down
             saved = self.data, self.dynamics, self.since_failure, self._derivative
             self._run_down(dt)

@@ -29,6 +29,8 @@ N_STATES = len(STATE_NAMES)
 # over the four scenarios it moves the altitude by at most 8e-7 m and the airspeed by 7e-8 m/s
 # (benchmarks/integration_error.py; the plant README has the table).
 MAX_SUBSTEP = 0.02
+# NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor
+_new = tuple.__new__
 
 
 class FlightCondition(NamedTuple):
@@ -75,7 +77,7 @@ class Dynamics:
     def evaluate(self, s, elevator_command: float, throttle_command: float) -> tuple:
         """State derivative and flight condition at state `s` for commands within their limits."""
         derivative, terms = self._terms(s, elevator_command, throttle_command, True)
-        return derivative, FlightCondition._make(terms)
+        return derivative, _new(FlightCondition, terms)
 
     def step(self, s, dt: float, elevator_command: float, throttle_command: float, start_derivative=None) -> list:
         """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most
@@ -97,32 +99,15 @@ class Dynamics:
                 k1 = (*start_derivative[:7], *self._actuator_rates(s[7], s[8], de, dt_))
             else:
                 k1 = terms(s, de, dt_, False)
-            k2 = terms(_ahead(s, half, k1), de, dt_, False)
-            k3 = terms(_ahead(s, half, k2), de, dt_, False)
-            k4 = terms(_ahead(s, h, k3), de, dt_, False)
+            k2 = terms(s, de, dt_, False, half, k1)  # at the stage's state s + h/2 k1
+            k3 = terms(s, de, dt_, False, half, k2)
+            k4 = terms(s, de, dt_, False, h, k3)
             s = _rk4_update(s, sixth, k1, k2, k3, k4)
         return list(s)
 
 
-# The RK4 stages' state arithmetic, written out per state component: a list comprehension over
-# zip costs three times as much for nine components. Same operations in the same order.
-def _ahead(s, c: float, k) -> tuple:
-    """The state `s` advanced by `c` [s] along the derivative `k`: s + c k."""
-    s0, s1, s2, s3, s4, s5, s6, s7, s8 = s
-    k0, k1, k2, k3, k4, k5, k6, k7, k8 = k
-    return (
-        s0 + c * k0,
-        s1 + c * k1,
-        s2 + c * k2,
-        s3 + c * k3,
-        s4 + c * k4,
-        s5 + c * k5,
-        s6 + c * k6,
-        s7 + c * k7,
-        s8 + c * k8,
-    )
-
-
+# The RK4 combination's state arithmetic, written out per state component: a list comprehension
+# over zip costs three times as much for nine components. Same operations in the same order.
 def _rk4_update(s, sixth: float, a, b, c, d) -> tuple:
     """The RK4 combination s + h/6 (a + d + 2 (b + c)) of the four stage derivatives; `sixth` is
     h/6 [s]."""
@@ -148,7 +133,10 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
     """Build the right-hand side with the aircraft's constants bound (it runs 4 times per 0.02 s step).
 
     `terms(s, elevator_command, throttle_command, with_condition)` returns the derivative, or the
-    derivative and the raw fields of a FlightCondition when `with_condition` is true.
+    derivative and the raw fields of a FlightCondition when `with_condition` is true;
+    `terms(s, elevator_command, throttle_command, False, c, k)` the derivative at the state s + c k
+    (an RK4 stage's, c [s]), each component s_i + c k_i as the stage would form it (the position x,
+    which the derivative does not depend on, left out).
     """
     sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
     coefficients = aerodynamics.coefficient_model(data)
@@ -171,8 +159,12 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
             elevator_rate = -rate_e
         return elevator_rate, (throttle_command - power) / tau_t
 
-    def terms(s, elevator_command, throttle_command, with_condition):
+    def terms(s, elevator_command, throttle_command, with_condition, c=0.0, k=None):
         u, w, q, _x, z, theta, fuel, elevator, power = s
+        if k is not None:  # the state ahead by c along k: s + c k (one tuple fewer per stage)
+            u_k, w_k, q_k, _x_k, z_k, theta_k, fuel_k, elevator_k, power_k = k
+            u, w, q, z, theta = u + c * u_k, w + c * w_k, q + c * q_k, z + c * z_k, theta + c * theta_k
+            fuel, elevator, power = fuel + c * fuel_k, elevator + c * elevator_k, power + c * power_k
         rho, sound_speed = atmosphere(-z)
         v2 = u * u + w * w
         v = sqrt(v2)
@@ -188,7 +180,9 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
         mass = zero_fuel_mass + fuel
 
         lift = qbar_s * cl
-        drag = qbar_s * cd + engine_out_drag(qbar, thrust)
+        drag = qbar_s * cd  # > 0: adding the two engines' zero engine-out drag would not change it
+        if engine_out_drag is not None:
+            drag += engine_out_drag(qbar, thrust)
         cos_a = u / v
         sin_a = w / v
         weight = mass * G0

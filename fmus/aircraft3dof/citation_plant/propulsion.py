@@ -48,24 +48,28 @@ def max_thrust_model(data: AircraftData):
     t0 = 0.5 * engines * data.thrust_installation_factor * data.max_thrust_sea_level
     (n, n_above), m, a1, a2 = lapse_exponents(data), data.thrust_mach_fade, data.thrust_mach_1, data.thrust_mach_2
 
+    uniform = n_above == n  # sigma^n throughout, as `density_lapse` computes it then (without the call)
+
     def max_thrust(density, mach):
         sigma = density / RHO0
-        return t0 * density_lapse(sigma, n, n_above) * (1.0 + sigma**m * mach * (a1 + a2 * mach))
+        lapse = sigma**n if uniform else density_lapse(sigma, n, n_above)
+        return t0 * lapse * (1.0 + sigma**m * mach * (a1 + a2 * mach))
 
     return max_thrust
 
 
 def engine_out_drag_model(data: AircraftData):
-    """Return `engine_out_drag(dynamic_pressure, thrust) -> D [N]`, the drag one engine out adds.
+    """Return `engine_out_drag(dynamic_pressure, thrust) -> D [N]`, the drag one engine out adds,
+    or None with both engines operating (no drag added).
 
-    Zero with both engines operating. With one: the dead engine's windmilling drag
+    With one engine operating: the dead engine's windmilling drag
     D_wm = C_wm q pi D^2 / 4 and the rudder trim drag, the induced drag of the fin carrying the side
     force that balances the yaw moment, Y = (T + D_wm) y_E / l_V, D_trim = Y^2 / (q pi A_V S_V e_V)
     (wings level, no sideslip). Dynamic pressure in Pa, thrust of the live engine in N. While a
     failed engine runs down (`failing_engine_share` s > 0) the drag is (1 - s) of that.
     """
     if data.engines_operating == 2:
-        return lambda dynamic_pressure, thrust: 0.0
+        return None
     stopped = 1.0 - data.failing_engine_share
     windmill_area = data.windmill_drag_factor * math.pi * data.engine_inlet_diameter**2 / 4.0
     moment_arm = data.engine_lateral_offset / data.vertical_tail_arm
