@@ -119,7 +119,7 @@ def bilinear_tables(xs, ys, tables, x: float, y: float) -> list:
 class BilinearTables:
     """`bilinear_tables` on fixed grids and tables, for a point that moves little between calls:
     the cell of the last call and its tables' corner values and differences are kept, so that
-    inside it a call only weighs them. The same operations on the same values as
+    inside it a call (`at`) only weighs them. The same operations on the same values as
     `bilinear_tables`: every result is the same, bit for bit.
 
     Parameters
@@ -137,7 +137,7 @@ class BilinearTables:
         self._i = self._j = -1  # the cell of `_corners`
         self._corners = ()  # per table: table[j][i], its difference along x, table[j + 1][i], its difference
 
-    def __call__(self, x: float, y: float) -> list:
+    def at(self, x: float, y: float) -> list:
         """The value of each table at (x, y), as `bilinear_tables(xs, ys, tables, x, y)`.
 
         In the last call's cell, x0 <= x < x1, the weight (x - x0) / (x1 - x0) is `bracket`'s;

@@ -10,6 +10,7 @@ import pytest
 from tecs_cosim import fmu_numerics
 from tecs_cosim.fmu_numerics import (
     GOLDEN,
+    BilinearTables,
     bilinear,
     bilinear_tables,
     bracket,
@@ -78,6 +79,22 @@ def test_bilinear_tables_locates_once_and_gives_each_tables_bilinear():
             bilinear(XS, YS, TABLE, x, y),
             bilinear(XS, YS, other, x, y),
         ]
+
+
+def test_bilinear_tables_kept_cell_gives_bilinear_tables_to_the_last_bit():
+    """`BilinearTables` keeps its last cell: its values are `bilinear_tables`' exactly (repr), for
+    points moving inside a cell, across knots, onto the edges, beyond them and for NaN."""
+    xs, ys = [0.0, 0.7, 2.0, 3.1], [-1.0, 0.3, 5.0]
+    tables = [
+        [[0.47 * (i + 1) ** 1.3 - j * 0.11 for i in range(4)] for j in range(3)],
+        [[1, 2, 4, 8], [3, 5, 7, 9], [0, 1, 0, 1]],
+    ]
+    kept = BilinearTables(xs, ys, tables)
+    points = [(x / 7.0, y / 3.0) for x in range(-9, 30) for y in range(-6, 20)]
+    points += [(x, y) for x in xs for y in ys] + [(math.nan, 0.5), (1.0, math.nan), (0.0, -1.0), (3.1, 5.0)]
+    points += [(math.nextafter(x, -math.inf), y) for x in xs for y in ys]
+    for x, y in points + points[::-1]:
+        assert repr(kept.at(x, y)) == repr(bilinear_tables(xs, ys, tables, x, y)), (x, y)
 
 
 # Searches

@@ -123,6 +123,12 @@ class SensorMonitor:
         if dt != self._bounds_dt:
             self._bounds_dt = dt
             self._bounds = self._step_bounds(dt)
+            lim = self.limits
+            # the quiet step's constants for this step size (`_quiet`, `_plausible`)
+            self._checks = list(zip(self._lows, self._highs, self._bounds))
+            self._freeze = lim.freeze_time - _SLACK
+            self._forget = 1.0 - dt / lim.disagreement_time
+            self._spool_bound = lim.max_spool_rate * dt + lim.thrust_tolerance
         if self.fast and not self.faults and self._quiet(dt, m):
             return 0
         # the general path. With nothing faulted and every sample valid on its own, the step needs
@@ -227,8 +233,7 @@ class SensorMonitor:
         last, lim, since = self.last, self.limits, self.same_since
         h, v, g, vd, th, q, mach, _, thrust, max_thrust, _, throttle = m
         t = self.time + dt
-        freeze = lim.freeze_time - _SLACK
-        forget = 1.0 - dt / lim.disagreement_time
+        freeze, forget = self._freeze, self._forget
         isfinite = math.isfinite
         altitude_pair, airspeed_pair, pitch_pair = self.pairs
         new = []  # per pair: rate, moved, missed, disagreement, x
@@ -300,14 +305,13 @@ class SensorMonitor:
         """The pre-check: every sample in its physical range and within its one-step bound (so
         `_samples` would find nothing), nothing else checked."""
         last = self.last
-        for value, value0, low, high, bound in zip(m, last, self._lows, self._highs, self._bounds):
+        for value, value0, (low, high, bound) in zip(m, last, self._checks):
             if not (low <= value <= high and abs(value - value0) <= bound):
                 return False
         thrust, max_thrust = m.thrust, m.max_thrust
-        lim = self.limits
         return (
-            abs(max_thrust - last[MAX_THRUST]) <= lim.thrust_tolerance * abs(self.last_good[MAX_THRUST])
-            and abs((thrust - last[THRUST]) / max_thrust) <= lim.max_spool_rate * self._bounds_dt + lim.thrust_tolerance
+            abs(max_thrust - last[MAX_THRUST]) <= self.limits.thrust_tolerance * abs(self.last_good[MAX_THRUST])
+            and abs((thrust - last[THRUST]) / max_thrust) <= self._spool_bound
         )
 
     def _samples(self, m: Measurement, t: float) -> list:

@@ -76,8 +76,8 @@ class GainSchedule:
         altitude : float
             Altitude [m].
         """
-        return _new(InnerGains, self._gains(true_airspeed, altitude))
+        return _new(InnerGains, self._gains.at(true_airspeed, altitude))
 
     def stall_speed(self, altitude: float, mass: float) -> float:
         """1-g stall speed (true airspeed) [m/s] at an altitude [m] and mass [kg]."""
-        return self._stall(altitude, mass)[0]
+        return self._stall.at(altitude, mass)[0]
