@@ -134,8 +134,9 @@ class BilinearTables:
         self.xs, self.ys, self.tables = xs, ys, tables
         # the last cell along each grid: (knot i, knot i + 1, i, their difference); none yet
         self._x = self._y = (math.inf, -math.inf, -1, 1.0)
-        self._i = self._j = -1  # the cell of `_corners`
-        self._corners = ()  # per table: table[j][i], its difference along x, table[j + 1][i], its difference
+        # the last cell (i, j) and, per table, table[j][i], its difference along x, table[j + 1][i] and
+        # its difference; one attribute, read once, so that a call sees a cell and its own corners
+        self._cell = (-1, -1, ())
 
     def at(self, x: float, y: float) -> list:
         """The value of each table at (x, y), as `bilinear_tables(xs, ys, tables, x, y)`.
@@ -153,13 +154,14 @@ class BilinearTables:
             wy = (y - y0) / dy
         else:
             j, wy = self._bracket(self.ys, y, "_y")
-        if i != self._i or j != self._j:
-            self._i, self._j = i, j
-            self._corners = [
+        ci, cj, corners = self._cell
+        if i != ci or j != cj:
+            corners = [
                 (row0[i], row0[i + 1] - row0[i], row1[i], row1[i + 1] - row1[i])
                 for row0, row1 in ((table[j], table[j + 1]) for table in self.tables)
             ]
-        return [low + wy * (b + wx * db - low) for a, da, b, db in self._corners for low in (a + wx * da,)]
+            self._cell = (i, j, corners)
+        return [low + wy * (b + wx * db - low) for a, da, b, db in corners for low in (a + wx * da,)]
 
     def _bracket(self, grid, x: float, kept: str) -> tuple[int, float]:
         """`bracket(grid, x)`, keeping the cell found (as the attribute `kept`)."""
