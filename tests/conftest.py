@@ -3,11 +3,13 @@ sources (the working tree, for the editable install the tests run on), into a te
 (never into dist/). Hypothesis keeps its files (a cache of the constants it draws from, the long
 campaign's example database) in a temporary folder too, not in `.hypothesis/` of the working
 directory, unless HYPOTHESIS_STORAGE_DIRECTORY names a place; a failure of the long campaign
-prints the blob that reproduces it."""
+prints the blob that reproduces it. The flight campaign's tally is kept and printed here, where
+the pytest-xdist controller sees it."""
 
 import os
 import shutil
 import tempfile
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -25,6 +27,42 @@ def fmu_dir(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def plant_fmu(fmu_dir) -> Path:
     return fmu_dir / "Aircraft3DoF.fmu"
+
+
+# The flight campaign's tally (tests/property), kept here because the pytest-xdist controller
+# loads this file and not tests/property/conftest.py: each worker hands its tally over as it ends,
+# and the controller prints the sum.
+TALLY: Counter = Counter()
+LOWEST: dict = {}  # the lowest altitude flown [m] -> the flight's law and label
+
+
+@pytest.fixture(scope="session")
+def lowest() -> dict:
+    return LOWEST
+
+
+@pytest.fixture(scope="session")
+def tally() -> Counter:
+    return TALLY
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    output = getattr(node, "workeroutput", {})
+    TALLY.update(output.get("flight tally", {}))
+    LOWEST.update(output.get("lowest altitudes", {}))
+
+
+def pytest_terminal_summary(terminalreporter):
+    if TALLY["flown"]:
+        kinds = ", ".join(f"{k[5:]}: {n}" for k, n in sorted(TALLY.items()) if k.startswith("kind "))
+        terminalreporter.write_line(
+            f"flight campaign: {TALLY['flown']} cases flown, {TALLY['passed']} passed, "
+            f"{TALLY['reach checked']} with a reachable final setpoint checked ({kinds})"
+        )
+    if LOWEST:
+        altitude = min(LOWEST)
+        terminalreporter.write_line(f"lowest altitude flown: {altitude:.2f} m ({LOWEST[altitude]})")
 
 
 _HYPOTHESIS_HOME: list[str] = []
@@ -47,6 +85,10 @@ _exit_status = [0]
 
 def pytest_sessionfinish(session, exitstatus):
     _exit_status[0] = int(exitstatus)
+    workeroutput = getattr(session.config, "workeroutput", None)
+    if workeroutput is not None:  # a pytest-xdist worker
+        workeroutput["flight tally"] = dict(TALLY)
+        workeroutput["lowest altitudes"] = dict(LOWEST)
     for folder in _HYPOTHESIS_HOME:
         shutil.rmtree(folder, ignore_errors=True)
 
