@@ -124,7 +124,7 @@ class SensorMonitor:
             self._bounds_dt = dt
             self._bounds = self._step_bounds(dt)
             lim = self.limits
-            # the quiet step's constants for this step size (`_quiet`, `_plausible`)
+            # the constants of this step size, for the quiet step and the general path alike
             self._checks = list(zip(self._lows, self._highs, self._bounds))
             self._freeze = lim.freeze_time - _SLACK
             self._forget = 1.0 - dt / lim.disagreement_time
@@ -334,7 +334,7 @@ class SensorMonitor:
         if not bad[THRUST]:  # the spool bound, on the max_thrust flown on
             max_thrust = m.max_thrust if not faulted[MAX_THRUST] else self.last_good[MAX_THRUST]
             step = (m.thrust - self.last[THRUST]) / max_thrust
-            bound = lim.max_spool_rate * self._bounds_dt + lim.thrust_tolerance
+            bound = self._spool_bound
             if not abs(step) <= bound:
                 bad[THRUST] = f"jumped by {step:+.4g} x max_thrust in one step (bound {bound:.4g})"
                 if not faulted[THRUST]:
@@ -374,7 +374,7 @@ class SensorMonitor:
 
     def _frozen(self, same: list, k: int, t: float) -> bool:
         """Signal k has been bit-identical for freeze_time."""
-        return same[k] and t - self.same_since[k] >= self.limits.freeze_time - _SLACK
+        return same[k] and t - self.same_since[k] >= self._freeze
 
     def _grown(self, tolerance: float, k: int, t: float) -> float:
         """A substitute's tolerance once signal k has been faulted for a while: its estimate may
@@ -415,7 +415,7 @@ class SensorMonitor:
         if not x_faulted and not rate_faulted:
             lim = self.limits
             if residual is not None:
-                p.disagreement = p.disagreement * (1.0 - dt / lim.disagreement_time) + residual
+                p.disagreement = p.disagreement * self._forget + residual
                 name, rate_name = FIELDS[ix], FIELDS[ir]
                 if abs(residual) > tol and not same_x:
                     self._fault(ix, f"{name} jumped by {residual:+.4g} {unit} from its rate's integral", t)
