@@ -24,7 +24,8 @@ from tecs_autopilot.fast_law import PAPER
 
 from .contract import SETPOINT_SEGMENTS
 from .runner import Result, Runner
-from .scenarios import STALL_TOLERANCE, lowest_stall_ratio
+from .scenarios import STALL_TOLERANCE
+from .stall_ratio import lowest_stall_ratio
 
 MACH_TOLERANCE = 0.01  # above M_MO [1]
 FLOOR_TOLERANCE = 5.0  # below the altitude floor, min_altitude [m] (issue 14)

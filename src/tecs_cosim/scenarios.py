@@ -19,11 +19,12 @@ import numpy as np
 
 from citation_plant import CITATION_II
 from citation_plant.aircraft import DEFAULT_AIRSPEED, DEFAULT_ALTITUDE, DEFAULT_MASS
-from citation_plant.performance import climb_rate, stall_speed
+from citation_plant.performance import climb_rate
 from setpoint_program import ClimbSpeeds
 from tecs_autopilot import PATH_ON_ELEVATOR, SPEED_ON_ELEVATOR, Limits
 
 from .climb_design import CLIMB_TABLE_PATH, ideal_time_to_climb
+from .stall_ratio import lowest_stall_ratio
 
 STEP_TIME = 1.0  # the steps of the tuning cases start at 1 s [s]
 CLIMB_TOP = 12000.0  # [m]
@@ -133,13 +134,6 @@ def settling_time(t: np.ndarray, y: np.ndarray, target: float, band: float, star
 
 
 STALL_TOLERANCE = 0.05  # how far below the autopilot's stall margin a transient may go [1]
-
-
-def lowest_stall_ratio(result, samples: int = 400) -> tuple[float, int]:
-    """The lowest airspeed / 1-g stall speed of a run over about `samples` rows, and its row."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    every = max(1, len(h) // samples)
-    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
 
 
 def _envelope_requirements(result) -> list[Requirement]:
