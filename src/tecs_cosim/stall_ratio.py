@@ -11,10 +11,11 @@ least ratio found.
 The bound: with q = v sqrt(rho S / (2 m g)), a row's ratio is r = q sqrt(CL_max(M_s)), where
 M_s = M / r is the Mach number of its stall speed (M the row's Mach number). A table of the maximum
 lift coefficient `max_lift` gives over a Mach interval a range of CL_max that holds its values
-between the table's Mach numbers as well (widened by twice the largest step between neighbouring
-entries, more than a smooth curve can bulge between them), so a range of r gives one of M_s, that
-a narrower range of CL_max and so of r: three rounds bring the bound within about 0.2 % of the
-ratio. Rows the table cannot bound (a stall Mach number beyond it, a non-positive speed or mass,
+between the table's Mach numbers as well: the entries' range widened by twice the largest step
+between neighbouring entries in and next to the interval, more than a smooth curve can bulge
+between two entries (at the curve's minimum, where the steps vanish, by about a sixteenth of its
+neighbours' step). A range of r gives one of M_s, that a narrower range of CL_max and so of r:
+three rounds bring the bound within about 0.02 % of the ratio. Rows the table cannot bound (a stall Mach number beyond it, a non-positive speed or mass,
 non-finite values) are computed as they are.
 """
 
@@ -37,25 +38,30 @@ _ROUNDING = 1e-12  # the bound lowered by this fraction, for the rounding of q a
 
 
 @functools.cache
-def _lift_table() -> tuple[np.ndarray, float]:
-    """CL_max at every `_MACH_STEP` from 0 to `_TABLE_MACH`, and the slack that makes a range read
-    off it hold between its entries."""
+def _lift_table() -> tuple[np.ndarray, np.ndarray]:
+    """CL_max at every `_MACH_STEP` from 0 to `_TABLE_MACH`, and the slack of each entry: twice
+    the largest step to its neighbours and theirs (`_ratio_floor` widens a range read off the
+    table by the largest slack of its entries)."""
     machs = np.arange(round(_TABLE_MACH / _MACH_STEP) + 1) * _MACH_STEP
     lift = np.array([max_lift(CITATION_II, float(x))[1] for x in machs])
-    return lift, 2.0 * float(np.abs(np.diff(lift)).max())
+    steps = np.abs(np.diff(lift))
+    near = np.concatenate(([steps[0], steps[0]], steps, [steps[-1], steps[-1]]))  # steps j-2 .. j+1 of entry j
+    slack = 2.0 * np.max([near[:-3], near[1:-2], near[2:-1], near[3:]], axis=0)
+    return lift, slack
 
 
-def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: float) -> float:
+def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: np.ndarray) -> float:
     """A lower bound of a row's ratio from its q and Mach number (see the module); -inf where the
     table cannot bound it."""
-    low, high = float(lift.min()) - slack, float(lift.max()) + slack
+    widest = float(slack.max())
+    low, high = float(lift.min()) - widest, float(lift.max()) + widest
     for _ in range(_ROUNDS):
         first = math.floor(mach / (q * math.sqrt(high)) / _MACH_STEP)
         last = math.ceil(mach / (q * math.sqrt(low)) / _MACH_STEP)
         if last >= len(lift):
             return -math.inf
-        cells = lift[first : last + 1]
-        low, high = float(cells.min()) - slack, float(cells.max()) + slack
+        cells, margin = lift[first : last + 1], float(slack[first : last + 1].max())
+        low, high = float(cells.min()) - margin, float(cells.max()) + margin
     return q * math.sqrt(low) * (1.0 - _ROUNDING)
 
 
