@@ -13,10 +13,11 @@ M_s = M / r is the Mach number of its stall speed (M the row's Mach number). A t
 lift coefficient `max_lift` gives over a Mach interval a range of CL_max that holds its values
 between the table's Mach numbers as well: the entries' range widened by twice the largest step
 between neighbouring entries in and next to the interval, more than a smooth curve can bulge
-between two entries (at the curve's minimum, where the steps vanish, by about a sixteenth of its
-neighbours' step). A range of r gives one of M_s, that a narrower range of CL_max and so of r:
-three rounds bring the bound within about 0.02 % of the ratio. Rows the table cannot bound (a stall Mach number beyond it, a non-positive speed or mass,
-non-finite values) are computed as they are.
+between two entries (at the curve's minimum, where the steps vanish, it bulges by about an eighth
+of its neighbours' step). A range of r gives one of M_s, that a narrower range of CL_max and so of
+r: three rounds bring the bound within 0.1 % of the ratio (0.03 % in the median). Rows the table
+cannot bound (a stall Mach number beyond it, a non-positive speed or mass, non-finite values) are
+computed as they are.
 """
 
 from __future__ import annotations
