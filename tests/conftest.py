@@ -53,7 +53,14 @@ def pytest_testnodedown(node, error):
     LOWEST.update(output.get("lowest altitudes", {}))
 
 
+SUMMARY_LINE = "summary line"  # a test's record_property of this name is printed at the end of the run
+
+
 def pytest_terminal_summary(terminalreporter):
+    for report in terminalreporter.stats.get("passed", []):
+        for name, text in getattr(report, "user_properties", []):
+            if name == SUMMARY_LINE:
+                terminalreporter.write_line(text)
     if TALLY["flown"]:
         kinds = ", ".join(f"{k[5:]}: {n}" for k, n in sorted(TALLY.items()) if k.startswith("kind "))
         terminalreporter.write_line(

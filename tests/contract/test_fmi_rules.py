@@ -227,7 +227,7 @@ def test_model_description_keeps_the_fmi2_rules_and_fmpy_validate_is_clean(model
     print(f"{model}: {len(checked.applied)} rules, {sum(checked.applied.values())} checks")
 
 
-def test_rule_count(fmu_dir, capsys):
+def test_rule_count(fmu_dir, record_property):
     """The count reported for issue 12: distinct rules, and checks over every FMU. The rules
     that carry the issue's findings must have been applied (a missing list would skip them)."""
     rules, checks = set(), 0
@@ -235,10 +235,11 @@ def test_rule_count(fmu_dir, capsys):
         checked = fmi2_problems(model_description(fmu_dir / f"{model}.fmu"))
         rules |= set(checked.applied)
         checks += sum(checked.applied.values())
-    with capsys.disabled():
-        print(
-            f"\nFMI 2.0 rules: {len(rules) + 1} distinct (with fmpy validate), {checks} checks on the {len(FMUS)} FMUs"
-        )
+    # a "summary line" is printed at the end of the run by tests/conftest.py (with or without xdist)
+    record_property(
+        "summary line",
+        f"FMI 2.0 rules: {len(rules) + 1} distinct (with fmpy validate), {checks} checks on the {len(FMUS)} FMUs",
+    )
     assert {
         "initial allowed for case C",
         "no start where FMI 2.0 forbids one",
