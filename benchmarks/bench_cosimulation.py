@@ -2,7 +2,9 @@
 
   (a) the three model packages called directly in one Python loop (no FMI);
   (b) the project's runner on the airspeed-step SSP (fmpy's FMI layer, batched get/set);
-  (c) fmpy's own simulate_ssp on the same SSP.
+  (c) fmpy's own simulate_ssp on the same SSP;
+  (d) the runner's in-process engine on the same SSP (`--engine python` of a campaign: each FMU's
+      Python object called as pythonfmu's binary would call it, the FMI run bit for bit).
 
     python benchmarks/bench_cosimulation.py [--dist dist] [--seconds 200] [--clock wall|cpu]
 
@@ -60,9 +62,9 @@ def direct(seconds: float):
     return run
 
 
-def runner(ssp: Path, seconds: float):
+def runner(ssp: Path, seconds: float, engine: str = "fmi"):
     def run():
-        result = Runner(ssp).run(seconds, DT)
+        result = Runner(ssp).run(seconds, DT, engine=engine)
         return len(result.values) - 1
 
     return run
@@ -99,6 +101,10 @@ def main() -> None:
         f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b / a:4.2f} x (a), {DT * 1e6 / b:5.0f} x real time"
     )
     print(f"(c) fmpy simulate_ssp:            {c:7.1f} us per step  = {c / a:4.2f} x (a)")
+    d = per_step(lambda seconds: runner(ssp, seconds, "python"), args.seconds)
+    print(
+        f"(d) runner, in-process engine:    {d:7.1f} us per step  = {d / a:4.2f} x (a), {DT * 1e6 / d:5.0f} x real time"
+    )
 
 
 if __name__ == "__main__":
