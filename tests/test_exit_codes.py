@@ -56,3 +56,13 @@ def test_the_commands_return_no_bare_exit_code(module):
                         bare.append(f"{module}:{leaf.lineno}: return {leaf.value}")
     assert not bare, bare
     assert not re.search(r"\bEXIT_[A-Z]+\s*=", source), "a second table of exit codes"
+
+
+@pytest.mark.parametrize(("scenario", "needed"), [("engine-failure", 900), ("resilience", 1500)])
+def test_a_run_shorter_than_the_requirements_windows_is_not_judged(fmu_dir, tmp_path, capsys, scenario, needed):
+    """Not a bug (exit 3, as it was: a reduction over an empty window) but a run its requirements
+    cannot judge: exit 1, saying why, the results written."""
+    code = cli.main(["run", scenario, "--dist", str(fmu_dir), "--stop-time", "20", "--out", str(tmp_path)])
+    assert code == 1
+    assert f"the requirements of {scenario} judge runs of at least {needed} s, not of 20 s" in capsys.readouterr().err
+    assert (tmp_path / f"{scenario}.csv").is_file()

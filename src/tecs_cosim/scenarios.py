@@ -97,11 +97,20 @@ class Scenario:
     figures: Callable = _no_figures  # (Result) -> dict
     plant: str = "Aircraft3DoF"  # the plant FMU's model (a model of contract.FMUS)
     profile: str | None = None  # the aircraft profile the autopilot is built with (None: the default FMU's)
+    judged_from: float = 0.0  # the shortest run its requirements judge: their windows end there [s]
 
     @property
     def title(self) -> str:
         """The title of its plot."""
         return f"{self.name}: {self.description}"
+
+    def unjudgeable(self, result) -> str:
+        """Why its requirements cannot judge the complete run `result` ("" if they can): a run
+        shorter than their windows (`judged_from`)."""
+        end = float(result["time"][-1])
+        if end < self.judged_from - 1e-9:
+            return f"the requirements of {self.name} judge runs of at least {self.judged_from:g} s, not of {end:g} s"
+        return ""
 
 
 def _plot_step(result, path, title: str) -> None:
@@ -447,6 +456,7 @@ def _scenarios() -> dict[str, Scenario]:
             _resilience_requirements,
             "Fig. 7",
             _plot_resilience,
+            judged_from=RESILIENCE_END,  # the four phases, the last one's undershoot
         ),
         Scenario(
             "engine-failure",
@@ -457,6 +467,7 @@ def _scenarios() -> dict[str, Scenario]:
             "none",
             _plot_resilience,
             engine_failure_figures,
+            judged_from=ENGINE_FAILURE_END,  # the recovered climb and the altitude at the end
         ),
         *(step for jet in JET_REFERENCES for step in _jet_steps(jet)),
     )

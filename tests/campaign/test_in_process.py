@@ -140,3 +140,16 @@ def test_the_engine_comes_from_the_command_line_else_the_file_else_fmi():
     assert engine_of(Campaign.from_dict(plain | {"engine": "python"}), "fmi") == "fmi"
     with pytest.raises(CampaignError, match="engine 'native': one of fmi, python"):
         engine_of(Campaign.from_dict(plain | {"engine": "native"}))
+
+
+def test_tecs_cosim_run_with_the_in_process_engine_writes_the_fmi_run_files(fmu_dir, tmp_path):
+    """`tecs-cosim run --engine python`: the exit code, the CSV and the JSON those of the FMI run."""
+    from tecs_cosim.cli import main
+
+    outcomes = {}
+    for engine in ("fmi", "python"):
+        out = tmp_path / engine
+        args = ["run", "altitude-step", "--dist", str(fmu_dir), "--stop-time", "40", "--out", str(out)]
+        code = main([*args, "--set", "autopilot.law=compensator-prefilter", "--engine", engine])
+        outcomes[engine] = [code, *((out / f"altitude-step.{suffix}").read_bytes() for suffix in ("csv", "json"))]
+    assert outcomes["fmi"] == outcomes["python"]

@@ -141,6 +141,9 @@ def scenario_figures(scenario: str, result) -> tuple[dict, dict]:
     result : tecs_cosim.runner.Result
         Its complete run.
     """
+    unjudgeable = SCENARIOS[scenario].unjudgeable(result)
+    if unjudgeable:
+        raise RuntimeError(unjudgeable)  # a case that failed, with the reason (`_run_case`)
     requirements = SCENARIOS[scenario].requirements(result)
     row, limits = {}, {}
     for r in requirements:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ..errors import RunError
 from ..exit_codes import BAD_INPUT, FAILED, INTERRUPTED, OK
+from ..in_process import ENGINES
 from .options import (
     UsageError,
     _add_set_option,
@@ -44,6 +45,8 @@ def _judge(scenario, requirements_of: str | None, result) -> tuple[list | None, 
         return None, {}, f"the package names the requirements of {requirements_of!r}, which this version does not know"
     if not result.complete:
         return [], {}, ""
+    if scenario.unjudgeable(result):
+        return [], {}, scenario.unjudgeable(result)
     try:
         return scenario.requirements(result), scenario.figures(result), ""
     except KeyError as error:
@@ -84,7 +87,7 @@ def _simulate(name: str, ssp: Path, args, files):
             files.start(_summary(name, ssp, runner, scenario, args, stop_time))
             return files.stream(names)
 
-        result = runner.run(stop_time, args.step, progress, record)
+        result = runner.run(stop_time, args.step, progress, record, engine=args.engine)
     return runner, scenario, stop_time, result
 
 
@@ -208,6 +211,14 @@ def _add_run(commands) -> None:
     run_p.add_argument("--all", action="store_true", help="run every scenario (see `tecs-cosim list`)")
     add_shared_options(run_p, "--out", "--dist", "--step")
     run_p.add_argument("--stop-time", type=float, help="simulated time [s] (default: the scenario's)")
+    run_p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="fmi",
+        help="how the FMUs are run: fmi (through fmpy and each FMU's binary, the default) or python (each "
+        "pythonfmu FMU's Python object in this process, called as its binary would: the same results bit for "
+        "bit at less cost per step; any other FMU through FMI)",
+    )
     _add_set_option(
         run_p,
         "COMPONENT.VARIABLE=VALUE",
