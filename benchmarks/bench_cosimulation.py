@@ -6,11 +6,15 @@
   (d) the runner's in-process engine on the same SSP (`--engine python` of a campaign: each FMU's
       Python object called as pythonfmu's binary would call it, the FMI run bit for bit).
 
-    python benchmarks/bench_cosimulation.py [--dist dist] [--seconds 200] [--clock wall|cpu]
+    python benchmarks/bench_cosimulation.py [--dist dist] [--seconds 200] [--clock wall|cpu] [--repeats 1]
 
-Prints microseconds per 0.02 s step, the ratios to (a), and the real-time factor of (b). Each
+Prints microseconds per 0.02 s step, the ratios to (a), and the real-time factor of (b) and (d). Each
 figure is the slope between a run of `--seconds` / 5 and one of `--seconds` simulated (median of
 three pairs), so that the set-up (unzipping, instantiating, trimming) is not counted per step.
+`--repeats N` measures (a), (b) and (d) N times in turn (the order reversed every other repeat),
+prints each repeat with its ratios, then the medians (the ratios' medians are of the repeats'
+ratios): on a machine whose speed drifts between runs, a ratio of one repeat is measured minutes
+apart at most. (c), fmpy's own loop, is measured once.
 `--clock cpu` times the process's processor time instead of the wall time (on a machine shared
 with other jobs).
 """
@@ -20,6 +24,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import statistics
 import sys
 from pathlib import Path
 
@@ -83,6 +88,7 @@ def main() -> None:
     parser.add_argument("--dist", type=Path, default=Path("dist"))
     parser.add_argument("--seconds", type=float, default=200.0, help="simulated time per run [s]")
     parser.add_argument("--clock", choices=list(CLOCKS), default="wall", help="wall time or processor time")
+    parser.add_argument("--repeats", type=int, default=1, help="(a), (b) and (d) measured this many times in turn")
     args = parser.parse_args()
     set_clock(args.clock)
     ssp = args.dist / "airspeed-step.ssp"
@@ -90,20 +96,36 @@ def main() -> None:
         f"machine: {platform.machine()}, Python {platform.python_version()}; {args.seconds:g} s simulated per run, "
         f"{args.clock} time"
     )
-    a = per_step(direct, args.seconds)
-    print(f"(a) packages directly, one loop:  {a:7.1f} us per step")
     if not ssp.exists():
         print(f"{ssp} not found: build it with `python build_fmus.py`")
         return
-    b = per_step(lambda seconds: runner(ssp, seconds), args.seconds)
+    runs = {
+        "a": lambda: per_step(direct, args.seconds),
+        "b": lambda: per_step(lambda seconds: runner(ssp, seconds), args.seconds),
+        "d": lambda: per_step(lambda seconds: runner(ssp, seconds, "python"), args.seconds),
+    }
+    measured = {key: [] for key in runs}
+    for k in range(args.repeats):
+        for key in runs if k % 2 == 0 else reversed(runs):
+            measured[key].append(runs[key]())
+        if args.repeats > 1:
+            a, b, d = (measured[key][-1] for key in "abd")
+            print(f"repeat {k + 1}: a {a:.1f}, b {b:.1f} = {b / a:.2f} x a, d {d:.1f} = {d / a:.2f} x a us per step")
+    a, b, d = (statistics.median(measured[key]) for key in "abd")
+    b_ratio = statistics.median(x / y for x, y in zip(measured["b"], measured["a"]))
+    d_ratio = statistics.median(x / y for x, y in zip(measured["d"], measured["a"]))
     c = per_step(lambda seconds: fmpy_ssp(ssp, seconds), args.seconds)
+    if args.repeats > 1:
+        print(f"medians of {args.repeats} repeats:")
+    print(f"(a) packages directly, one loop:  {a:7.1f} us per step")
     print(
-        f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b / a:4.2f} x (a), {DT * 1e6 / b:5.0f} x real time"
+        f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b_ratio:4.2f} x (a), "
+        f"{DT * 1e6 / b:5.0f} x real time"
     )
     print(f"(c) fmpy simulate_ssp:            {c:7.1f} us per step  = {c / a:4.2f} x (a)")
-    d = per_step(lambda seconds: runner(ssp, seconds, "python"), args.seconds)
     print(
-        f"(d) runner, in-process engine:    {d:7.1f} us per step  = {d / a:4.2f} x (a), {DT * 1e6 / d:5.0f} x real time"
+        f"(d) runner, in-process engine:    {d:7.1f} us per step  = {d_ratio:4.2f} x (a), "
+        f"{DT * 1e6 / d:5.0f} x real time"
     )
 
 
