@@ -5,14 +5,19 @@ turn, repeat after repeat (the order reversed every other repeat, the campaign c
 too), so that a change of the machine's load falls on both.
 
     python benchmarks/bench_before_after.py [--before main] [--after HEAD] [--seconds 100] [--repeats 3]
-                                            [--campaign | --cases-only] [--clock wall|cpu]
+                                            [--campaign | --cases-only | --hostile N] [--clock wall|cpu]
 
 Each revision is exported from git (`git archive`, committed files only) into a temporary folder,
 its FMUs and packages built there with its own build, and the benchmarks run with that folder's
 sources first on the import path. The figures are measured by this revision's
 `bench_cosimulation.py`, `bench_fmi_floor.py` and `timing.py` (copied into each export: earlier
 ones refused the floor's empty plant, and had no `--clock`) on each revision's models and runner.
-`--clock cpu` times the process's processor time instead of the wall time: on a machine loaded
+`--hostile N` times instead hostile flights 1 to N of seed 1 (flight 0 flown first, not timed), the
+same start points, programs and lengths in both revisions (drawn by this checkout's generator): each
+flown and judged as the revision's hostile campaign does (`campaign.hostile.run_flight`, FMUs kept,
+through FMI and, if it has it, in process), or, in a revision without that campaign kind, as its
+property test did (`flight_properties.fly` and `violations`); the figure is CPU seconds per 1000 s
+flown. `--clock cpu` times the process's processor time instead of the wall time: on a machine loaded
 beyond its cores the wall time measures the other jobs. Prints every repeat and the median per
 revision. The load average is printed: on a shared machine the figures say as much about the
 other jobs as about the code.
@@ -22,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import json
 import os
 import re
 import shutil
@@ -60,6 +66,38 @@ os._exit(0)  # as tecs-cosim does: pythonfmu's static destructors may corrupt th
 """
 
 
+_HOSTILE_SCRIPT = """
+import dataclasses, json, os, sys, time
+from pathlib import Path
+from tecs_cosim import flight_properties as fp
+cases = json.loads(Path(sys.argv[2]).read_text())
+ssp = Path("../dist", "airspeed-step.ssp").resolve()
+known = {f.name for f in dataclasses.fields(fp.FlightCase)}
+try:
+    from tecs_cosim.campaign.hostile import run_flight
+except ImportError:
+    run_flight = None
+cpu, flown = 0.0, 0.0
+for k, fields in enumerate(cases):
+    kept = {n: v for n, v in fields.items() if n in known}
+    case = fp.FlightCase(**{n: tuple(map(tuple, v)) if n.endswith("_program") else v for n, v in kept.items()})
+    started = time.process_time()
+    if run_flight is not None:
+        row = run_flight({"ssp": str(ssp), "case": case.to_json(), "step": 0.02, "engine": sys.argv[1]})["row"]
+        assert row["status"] == "ok" and row["run_complete"] == 1, row
+        length = case.stop_time
+    else:
+        result = fp.fly(case, ssp)
+        fp.violations(case, result)
+        length = float(result["time"][-1])  # a run an FMU stopped is counted as far as it flew
+    if k:
+        cpu += time.process_time() - started
+        flown += length
+print("hostile CPU", 1e3 * cpu / flown, "s per 1000 s", flush=True)
+os._exit(0)
+"""
+
+
 def export(revision: str, folder: Path) -> Path:
     """The revision's committed files in `folder`, importable from there, with its FMUs built."""
     archive = subprocess.run(
@@ -85,6 +123,31 @@ def run(folder: Path, command: list[str], cwd: Path) -> str:
     if done.returncode:
         raise SystemExit(f"{' '.join(command)} in {cwd} failed:\n{done.stdout}\n{done.stderr}")
     return done.stdout
+
+
+def hostile_flights(count: int, path: Path) -> Path:
+    """Flights 0 to `count` of seed 1, by this checkout's generator, as JSON in `path`."""
+    from dataclasses import asdict
+
+    from tecs_cosim.hostile_flights import seeded_case
+
+    path.write_text(json.dumps([asdict(seeded_case(1, k)) for k in range(count + 1)]))
+    return path
+
+
+def measure_hostile(folder: Path, flights: Path, python_first: bool = False) -> dict:
+    """CPU seconds per 1000 s flown of the flights in `flights` (`_HOSTILE_SCRIPT`), through FMI
+    ("hostile") and, for a revision that has it, in process ("hostile python")."""
+    engines = {"hostile": "fmi"}
+    if (folder / "src" / "tecs_cosim" / "in_process.py").is_file():
+        engines = (
+            {"hostile python": "python", "hostile": "fmi"} if python_first else engines | {"hostile python": "python"}
+        )
+    figures = {}
+    for key, engine in engines.items():
+        text = run(folder, [sys.executable, "-c", _HOSTILE_SCRIPT, engine, str(flights)], folder / "benchmarks")
+        figures[key] = float(re.search(r"hostile CPU ([\d.e-]+) s", text).group(1))
+    return figures
 
 
 def measure(
@@ -129,6 +192,8 @@ def line(label: str, f: dict) -> str:
             if "case python" in f
             else ""
         )
+        + (f"  hostile flight {f['hostile']:.2f} s CPU per 1000 s flown" if "hostile" in f else "")
+        + (f"; in process {f['hostile python']:.2f} s" if "hostile python" in f else "")
     )
 
 
@@ -142,9 +207,13 @@ def main() -> None:
     parser.add_argument(
         "--cases-only", action="store_true", help="only the CPU time of a campaign case (no (a), (b) and floor)"
     )
+    parser.add_argument(
+        "--hostile", type=int, metavar="N", help="only hostile flights 1 to N of seed 1, CPU time per 1000 s flown"
+    )
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="wall time or processor time")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench_before_after_") as tmp:
+        flights = hostile_flights(args.hostile, Path(tmp) / "flights.json") if args.hostile else None
         folders = {}
         for label, revision in (("before", args.before), ("after", args.after)):
             folders[label] = export(revision, Path(tmp) / label)
@@ -155,13 +224,22 @@ def main() -> None:
             print(f"repeat {k + 1}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
             order = list(folders.items()) if k % 2 == 0 else list(folders.items())[::-1]  # alternate who goes first
             for label, folder in order:
-                figures = measure(
-                    folder, args.seconds, args.campaign or args.cases_only, args.clock, not args.cases_only, k % 2 == 1
-                )
+                if flights is not None:
+                    figures = measure_hostile(folder, flights, k % 2 == 1)
+                else:
+                    figures = measure(
+                        folder,
+                        args.seconds,
+                        args.campaign or args.cases_only,
+                        args.clock,
+                        not args.cases_only,
+                        k % 2 == 1,
+                    )
                 samples[label].append(figures)
                 print(line(label, figures))
         runs = f"{args.seconds:g} s simulated per run, {args.clock} time"
         runs = "a campaign case's CPU time" if args.cases_only else runs
+        runs = f"the CPU time of hostile flights 1 to {args.hostile}" if args.hostile else runs
         print(f"median of {args.repeats} repeats, {runs}:")
         medians = {label: {k: statistics.median(f[k] for f in s) for k in s[0]} for label, s in samples.items()}
         for label, f in medians.items():
@@ -170,6 +248,11 @@ def main() -> None:
         print("after / before: " + ", ".join(f"{k} {after[k] / before[k]:.2f}" for k in before if k in after))
         if "case python" in after and "case" in before:
             print(f"after in process / before: case {after['case python'] / before['case']:.2f}")
+        if "hostile python" in after and "hostile" in before:
+            ratio = after["hostile python"] / before["hostile"]
+            print(
+                f"after in process / before: hostile flight {ratio:.2f} ({1.0 / ratio:.2f} x the flights per CPU hour)"
+            )
 
 
 if __name__ == "__main__":
