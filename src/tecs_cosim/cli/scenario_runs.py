@@ -45,8 +45,9 @@ def _judge(scenario, requirements_of: str | None, result) -> tuple[list | None, 
         return None, {}, f"the package names the requirements of {requirements_of!r}, which this version does not know"
     if not result.complete:
         return [], {}, ""
-    if scenario.unjudgeable(result):
-        return [], {}, scenario.unjudgeable(result)
+    too_short = scenario.unjudgeable(result)
+    if too_short:
+        return [], {}, too_short
     try:
         return scenario.requirements(result), scenario.figures(result), ""
     except KeyError as error:
