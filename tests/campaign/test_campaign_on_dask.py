@@ -1,5 +1,6 @@
 """Campaigns on a Dask LocalCluster: a failing case is a row with its message, a tiny campaign equals
-`tecs-cosim run` case by case and resumes without rerunning, a worker that dies is a failed case."""
+`tecs-cosim run` case by case and resumes without rerunning, a worker that dies is a failed case, the
+cases are submitted a few at a time."""
 
 import csv
 import json
@@ -168,3 +169,34 @@ def test_a_worker_that_dies_is_recorded_as_a_failed_case(fmu_dir, tmp_path, clus
     by_altitude = {r["altitude"]: r for r in _read(out / "cases.csv")}
     assert by_altitude["7000.0"]["status"] == "ok"
     assert by_altitude["12000.0"]["status"] == "failed" and "KilledWorker" in by_altitude["12000.0"]["error"]
+
+
+def _numbered(task: dict) -> dict:
+    return {"row": {"n": task["n"]}, "limits": {}}
+
+
+def test_the_cases_are_submitted_a_few_at_a_time_in_order(cluster):
+    """A long campaign's cases wait in the client, not on the scheduler: at most `_in_flight` of
+    them are submitted at any time, every one is recorded, in the order given (one task at a time
+    per thread: the first ones first)."""
+    from types import SimpleNamespace
+
+    from dask.distributed import Client
+
+    from tecs_cosim.campaign.run import MIN_IN_FLIGHT, _fly_on_dask, _in_flight
+
+    with Client(cluster.scheduler_address) as client:
+        count = 3 * MIN_IN_FLIGHT
+        todo = [SimpleNamespace(id=f"c{k}", index=k) for k in range(count)]
+        recorded, on_scheduler = [], []
+
+        def record(case, outcome) -> None:
+            recorded.append(outcome["row"]["n"])
+            on_scheduler.append(client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)))
+
+        assert _in_flight(client) == MIN_IN_FLIGHT  # two worker threads: the minimum
+        ran, interrupted = _fly_on_dask(client, todo, [{"n": k} for k in range(count)], _numbered, record)
+    assert (ran, interrupted) == (count, False)
+    assert sorted(recorded) == list(range(count))
+    assert max(on_scheduler) <= MIN_IN_FLIGHT, f"{max(on_scheduler)} tasks on the scheduler at once"
+    assert max(recorded[:4]) < MIN_IN_FLIGHT  # the first finished are of the first submitted

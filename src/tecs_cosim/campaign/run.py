@@ -4,6 +4,7 @@ each result appended to the table as it arrives, `campaign.json` kept with the f
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import os
 import time
@@ -222,19 +223,41 @@ def engine_of(campaign: Campaign | HostileCampaign, chosen: str | None = None) -
     return engine
 
 
+IN_FLIGHT = 2  # tasks kept on the cluster per worker thread (at least MIN_IN_FLIGHT in all)
+MIN_IN_FLIGHT = 16
+
+
+def _in_flight(dask_client) -> int:
+    """How many tasks to keep submitted: a few per worker thread the cluster has now. The rest wait
+    here, not on the scheduler: with every case of a 10 000-flight campaign submitted at once, its
+    scheduler took most of a core (measured on a LocalCluster of one worker: 72 s of CPU in 80 s
+    with 9 500 tasks submitted, 3.5 s with 4 at a time)."""
+    return max(MIN_IN_FLIGHT, IN_FLIGHT * sum(dask_client.nthreads().values()))
+
+
 def _fly_on_dask(dask_client, todo: list, tasks, case_function, record) -> tuple[int, bool]:
-    """Submit a task per case (`tasks`, in `todo`'s order), and `record(case, outcome)` each as it
-    finishes; a task that raised or whose worker died is a failed case. Ctrl-C cancels what is
-    left. Returns (cases recorded, interrupted)."""
+    """Submit a task per case (`tasks`, in `todo`'s order), `_in_flight` at a time, and
+    `record(case, outcome)` each as it finishes; a task that raised or whose worker died is a failed
+    case. Ctrl-C cancels what is submitted. Returns (cases recorded, interrupted)."""
     from dask.distributed import as_completed
 
+    waiting = iter(zip(todo, tasks))
     futures = {}
+
+    def submit(count: int) -> list:
+        """Submit up to `count` more tasks, in order; the futures."""
+        submitted = []
+        for case, task in itertools.islice(waiting, max(count, 0)):
+            key = f"case-{case.id}-{os.urandom(3).hex()}"
+            future = dask_client.submit(case_function, task, key=key, pure=False, priority=-case.index)
+            futures[future] = case
+            submitted.append(future)
+        return submitted
+
     ran = 0
     try:
-        for case, task in zip(todo, tasks):
-            key = f"case-{case.id}-{os.urandom(3).hex()}"
-            futures[dask_client.submit(case_function, task, key=key, pure=False, priority=-case.index)] = case
-        for future in as_completed(futures):
+        completed = as_completed(submit(_in_flight(dask_client)))
+        for future in completed:
             case = futures.pop(future)
             try:
                 outcome = future.result()
@@ -244,6 +267,7 @@ def _fly_on_dask(dask_client, todo: list, tasks, case_function, record) -> tuple
             future.release()
             record(case, outcome)
             ran += 1
+            completed.update(submit(_in_flight(dask_client) - len(futures)))
     except KeyboardInterrupt:
         dask_client.cancel(list(futures))
         return ran, True
