@@ -229,9 +229,10 @@ MIN_IN_FLIGHT = 16
 
 def _in_flight(dask_client) -> int:
     """How many tasks to keep submitted: a few per worker thread the cluster has now. The rest wait
-    here, not on the scheduler: with every case of a 10 000-flight campaign submitted at once, its
-    scheduler took most of a core (measured on a LocalCluster of one worker: 72 s of CPU in 80 s
-    with 9 500 tasks submitted, 3.5 s with 4 at a time)."""
+    here, not on the scheduler. Measured on a LocalCluster of one worker with 9 500 tasks of 2 s:
+    all submitted at once, the client's process took 72 s of CPU in 80 s, 3.6 s with 16 at a time;
+    in a hostile campaign (flights of about 12 s) it takes 3.4 % of a core either way, and 200 MB
+    instead of 350 MB, with no burst of submissions at the start."""
     return max(MIN_IN_FLIGHT, IN_FLIGHT * sum(dask_client.nthreads().values()))
 
 
