@@ -16,23 +16,14 @@ import os
 import time
 from pathlib import Path
 
-from citation_plant import CITATION_II
-from citation_plant.performance import stall_speed
 from tecs_cosim import flight_properties
 from tecs_cosim.campaign.flight import fly, release_kept
 from tecs_cosim.hostile_flights import seeded_case
 from tecs_cosim.in_process import ENGINES
+from tecs_cosim.stall_ratio import every_row
 
 PACKAGE = "airspeed-step"  # the package the hostile campaign flies
 STEP = 0.02  # [s]
-SAMPLES = 2000  # the rows the stall rule samples (flight_properties.checks)
-
-
-def every_row(result, samples: int = SAMPLES) -> tuple[float, int]:
-    """The stall rule's figure computed at every sampled row (the judging before the bounds)."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    every = max(1, len(h) // samples)
-    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
 
 
 def judged(case, result, figure) -> tuple[list, float]:
@@ -66,7 +57,7 @@ def main() -> None:
             result = fly(str(ssp), case.overrides(), case.stop_time, STEP, True, engine)
             times[f"fly {engine}"] = time.process_time() - started
         fast, times["judge (bounds)"] = judged(case, result, flight_properties.lowest_stall_ratio)
-        slow, times["judge (every row)"] = judged(case, result, every_row)
+        slow, times["judge (every row)"] = judged(case, result, every_row)  # the figure by its definition
         if fast != slow:
             raise SystemExit(f"flight {k}: the two judgings differ")
         if k == 0:

@@ -39,23 +39,23 @@ _ROUNDING = 1e-12  # the bound lowered by this fraction, for the rounding of q a
 
 
 @functools.cache
-def _lift_table() -> tuple[np.ndarray, np.ndarray]:
-    """CL_max at every `_MACH_STEP` from 0 to `_TABLE_MACH`, and the slack of each entry: twice
-    the largest step to its neighbours and theirs (`_ratio_floor` widens a range read off the
-    table by the largest slack of its entries)."""
+def _lift_table() -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+    """CL_max at every `_MACH_STEP` from 0 to `_TABLE_MACH`, the slack of each entry (twice the
+    largest step to its neighbours and theirs: `_ratio_floor` widens a range read off the table by
+    the largest slack of its entries), and the range of the whole table so widened."""
     machs = np.arange(round(_TABLE_MACH / _MACH_STEP) + 1) * _MACH_STEP
     lift = np.array([max_lift(CITATION_II, float(x))[1] for x in machs])
     steps = np.abs(np.diff(lift))
     near = np.concatenate(([steps[0], steps[0]], steps, [steps[-1], steps[-1]]))  # steps j-2 .. j+1 of entry j
     slack = 2.0 * np.max([near[:-3], near[1:-2], near[2:-1], near[3:]], axis=0)
-    return lift, slack
-
-
-def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: np.ndarray) -> float:
-    """A lower bound of a row's ratio from its q and Mach number (see the module); -inf where the
-    table cannot bound it."""
     widest = float(slack.max())
-    low, high = float(lift.min()) - widest, float(lift.max()) + widest
+    return lift, slack, (float(lift.min()) - widest, float(lift.max()) + widest)
+
+
+def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: np.ndarray, whole: tuple[float, float]) -> float:
+    """A lower bound of a row's ratio from its q and Mach number (see the module), starting from the
+    table's whole range `whole`; -inf where the table cannot bound it."""
+    low, high = whole
     for _ in range(_ROUNDS):
         first = math.floor(mach / (q * math.sqrt(high)) / _MACH_STEP)
         last = math.ceil(mach / (q * math.sqrt(low)) / _MACH_STEP)
@@ -66,25 +66,32 @@ def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: np.ndarray) -> 
     return q * math.sqrt(low) * (1.0 - _ROUNDING)
 
 
-def lowest_stall_ratio(result, samples: int = 400) -> tuple[float, int]:
-    """The lowest airspeed / 1-g stall speed of a run over about `samples` rows (every
-    len // samples-th row from the first), and its row: the least (ratio, row) pair."""
+def every_row(result, samples: int = 400) -> tuple[float, int]:
+    """The figure by its definition: the ratio computed at every sampled row (every
+    len // samples-th row from the first), the least (ratio, row) pair."""
     h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
     every = max(1, len(h) // samples)
-    rows = range(0, len(h), every)
+    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
+
+
+def lowest_stall_ratio(result, samples: int = 400) -> tuple[float, int]:
+    """The lowest airspeed / 1-g stall speed of a run over about `samples` rows and its row:
+    `every_row`'s pair, found from the rows' bounds."""
+    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+    rows = range(0, len(h), max(1, len(h) // samples))
+    sampled = np.array([h[rows], v[rows], m[rows]])
+    if not (np.all(np.isfinite(sampled)) and np.all(sampled[1:] > 0.0)):
+        return every_row(result, samples)  # no bound is sure here
 
     def ratio(i: int) -> tuple[float, int]:
         return v[i] / stall_speed(CITATION_II, h[i], m[i]), i
 
-    sampled = np.array([h[rows], v[rows], m[rows]])
-    if not (np.all(np.isfinite(sampled)) and np.all(sampled[1:] > 0.0)):
-        return min(ratio(i) for i in rows)  # as it is: no bound is sure here
-    lift, slack = _lift_table()
+    lift, slack, whole = _lift_table()
     bounds = []
     for i in rows:
         rho, sound_speed = density_and_sound_speed(h[i])
         q = v[i] * math.sqrt(rho * CITATION_II.wing_area / (2.0 * m[i] * G0))
-        bounds.append((_ratio_floor(q, v[i] / sound_speed, lift, slack), i))
+        bounds.append((_ratio_floor(q, v[i] / sound_speed, lift, slack, whole), i))
     bounds.sort()
     best = ratio(bounds[0][1])
     for floor, i in bounds[1:]:

@@ -10,14 +10,7 @@ import pytest
 from citation_plant import CITATION_II
 from citation_plant.atmosphere import G0, density_and_sound_speed
 from citation_plant.performance import stall_speed
-from tecs_cosim.stall_ratio import _lift_table, _ratio_floor, lowest_stall_ratio
-
-
-def every_row(result, samples: int) -> tuple[float, int]:
-    """The figure computed at every sampled row: what `lowest_stall_ratio` must give."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    every = max(1, len(h) // samples)
-    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
+from tecs_cosim.stall_ratio import _lift_table, _ratio_floor, every_row, lowest_stall_ratio
 
 
 def run(h, v, m) -> dict:
@@ -26,13 +19,13 @@ def run(h, v, m) -> dict:
 
 def test_bound_below_every_ratio_and_close():
     """Over the valid domain of the plant and beyond it in speed, the bound never exceeds the ratio."""
-    lift, slack = _lift_table()
+    lift, slack, whole = _lift_table()
     rng = np.random.default_rng(11)
     gaps = []
     for h, m, v in zip(rng.uniform(0.0, 20000.0, 400), rng.uniform(3000.0, 8000.0, 400), rng.uniform(20.0, 320.0, 400)):
         rho, sound_speed = density_and_sound_speed(h)
         q = v * math.sqrt(rho * CITATION_II.wing_area / (2.0 * m * G0))
-        floor = _ratio_floor(q, v / sound_speed, lift, slack)
+        floor = _ratio_floor(q, v / sound_speed, lift, slack, whole)
         ratio = v / stall_speed(CITATION_II, h, m)
         assert floor <= ratio, f"h {h:.0f} m, m {m:.0f} kg, v {v:.1f} m/s: bound {floor!r} above the ratio {ratio!r}"
         if floor > -math.inf:  # -inf: a stall Mach number beyond the table (near 20 km, heavy)
