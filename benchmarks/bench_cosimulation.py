@@ -22,6 +22,7 @@ with other jobs).
 from __future__ import annotations
 
 import argparse
+import inspect
 import os
 import platform
 import statistics
@@ -68,8 +69,10 @@ def direct(seconds: float):
 
 
 def runner(ssp: Path, seconds: float, engine: str = "fmi"):
+    options = {} if engine == "fmi" else {"engine": engine}  # a revision before the engines takes none
+
     def run():
-        result = Runner(ssp).run(seconds, DT, engine=engine)
+        result = Runner(ssp).run(seconds, DT, **options)
         return len(result.values) - 1
 
     return run
@@ -102,31 +105,35 @@ def main() -> None:
     runs = {
         "a": lambda: per_step(direct, args.seconds),
         "b": lambda: per_step(lambda seconds: runner(ssp, seconds), args.seconds),
-        "d": lambda: per_step(lambda seconds: runner(ssp, seconds, "python"), args.seconds),
     }
+    if "engine" in inspect.signature(Runner.run).parameters:  # (bench_before_after runs this on older revisions)
+        runs["d"] = lambda: per_step(lambda seconds: runner(ssp, seconds, "python"), args.seconds)
     measured = {key: [] for key in runs}
     for k in range(args.repeats):
         for key in runs if k % 2 == 0 else reversed(runs):
             measured[key].append(runs[key]())
         if args.repeats > 1:
-            a, b, d = (measured[key][-1] for key in "abd")
-            print(f"repeat {k + 1}: a {a:.1f}, b {b:.1f} = {b / a:.2f} x a, d {d:.1f} = {d / a:.2f} x a us per step")
-    a, b, d = (statistics.median(measured[key]) for key in "abd")
-    b_ratio = statistics.median(x / y for x, y in zip(measured["b"], measured["a"]))
-    d_ratio = statistics.median(x / y for x, y in zip(measured["d"], measured["a"]))
+            a = measured["a"][-1]
+            others = (f"{key} {measured[key][-1]:.1f} = {measured[key][-1] / a:.2f} x a" for key in runs if key != "a")
+            text = ", ".join(others)
+            print(f"repeat {k + 1}: a {a:.1f}, {text} us per step")
+    median = {key: statistics.median(values) for key, values in measured.items()}
+    ratio = {key: statistics.median(x / y for x, y in zip(values, measured["a"])) for key, values in measured.items()}
+    a, b = median["a"], median["b"]
     c = per_step(lambda seconds: fmpy_ssp(ssp, seconds), args.seconds)
     if args.repeats > 1:
         print(f"medians of {args.repeats} repeats:")
     print(f"(a) packages directly, one loop:  {a:7.1f} us per step")
     print(
-        f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {b_ratio:4.2f} x (a), "
+        f"(b) runner (fmpy FMI layer):      {b:7.1f} us per step  = {ratio['b']:4.2f} x (a), "
         f"{DT * 1e6 / b:5.0f} x real time"
     )
     print(f"(c) fmpy simulate_ssp:            {c:7.1f} us per step  = {c / a:4.2f} x (a)")
-    print(
-        f"(d) runner, in-process engine:    {d:7.1f} us per step  = {d_ratio:4.2f} x (a), "
-        f"{DT * 1e6 / d:5.0f} x real time"
-    )
+    if "d" in median:
+        print(
+            f"(d) runner, in-process engine:    {median['d']:7.1f} us per step  = {ratio['d']:4.2f} x (a), "
+            f"{DT * 1e6 / median['d']:5.0f} x real time"
+        )
 
 
 if __name__ == "__main__":
