@@ -2,7 +2,7 @@
 
     python benchmarks/bench_plant_step.py [--fmu dist/Aircraft3DoF.fmu] [--steps 20000]
 
-In-process: `Dynamics.step` (the RK4 alone, one 0.02 s substep) and `Aircraft.step` (with the
+In-process: `Dynamics.step` (the integration alone, one 0.02 s substep of Heun's method) and `Aircraft.step` (with the
 input and envelope checks and the flight condition the outputs need). Through fmpy: one batched
 setReal of both inputs, doStep, one batched getReal of every output, as a master would do.
 Prints the median of five repetitions in microseconds per step.
@@ -29,7 +29,7 @@ def in_process(steps: int) -> tuple[float, float]:
     aircraft = Aircraft()
     elevator, throttle = aircraft.trim_point.elevator, aircraft.trim_point.throttle
 
-    def rk4_only(n):
+    def integration_only(n):
         s = aircraft.state
         for i in range(n):
             s = aircraft.dynamics.step(s, DT, elevator + 1e-3 * math.sin(i * 0.01), throttle)
@@ -39,7 +39,7 @@ def in_process(steps: int) -> tuple[float, float]:
             aircraft.step(DT, elevator + 1e-3 * math.sin(i * 0.01), throttle)
             aircraft.outputs()
 
-    return median_us_per_step(rk4_only, steps), median_us_per_step(full_step, steps)
+    return median_us_per_step(integration_only, steps), median_us_per_step(full_step, steps)
 
 
 def through_fmpy(fmu: Path, steps: int) -> float:
@@ -91,8 +91,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20000)
     args = parser.parse_args()
     print(f"machine: {_cpu()}, Python {platform.python_version()}, {platform.system()} {platform.machine()}")
-    rk4, full = in_process(args.steps)
-    print(f"in-process RK4 only (1 substep):           {rk4:7.1f} us per 0.02 s step")
+    integration, full = in_process(args.steps)
+    print(f"in-process integration only (1 substep):   {integration:7.1f} us per 0.02 s step")
     print(f"in-process Aircraft.step + outputs:        {full:7.1f} us per 0.02 s step")
     if args.fmu.exists():
         print(

@@ -59,12 +59,17 @@ def _both_trimmed(fmu, python):
 
 
 def test_fmu_only_design_agrees_with_the_in_process_design(designs):
-    """Measured at the six nodes both trim, with the plant's one 0.02 s RK4 substep per step (the
-    FMU's pulse responses carry its discretization; the in-process design linearizes the
-    continuous model): gains within 2.9e-6 (relative; throttle 3.8e-10), k_n within 5.4e-9
-    (relative), pitch crossover equal, phase margins within 1.7e-4 deg, the pitch gain margin
-    within 9.6e-5 dB (with two 0.01 s substeps: 1.6e-7, 2.9e-9, 9.2e-6 deg, 5.0e-6 dB). Bounds:
-    ten times the measured figures, rounded up."""
+    """Measured at the six nodes both trim, with the plant's integration (one 0.02 s substep per
+    step: the actuators exact, the airframe by Heun's method, second order; the FMU's pulse
+    responses carry its discretization, the in-process design linearizes the continuous model):
+    the throttle gains within 4.1e-8 (relative), the pitch gains within 1.3e-3 (k_p, k_i) and
+    4.9e-3 (k_q), k_n within 6.2e-5, pitch crossover equal, the throttle phase margin within 4.1e-6
+    deg, the pitch phase margin within 3.5e-2 deg and its gain margin within 0.16 dB. With RK4,
+    the integration before (fourth order), the pitch gains agreed within 2.9e-6 and the margins
+    within 1.7e-4 deg and 9.6e-5 dB: the pitch loop's crossover, a few rad/s, is where a second-order
+    step of 0.02 s moves the response by some tenths of a percent (its relative frequency error
+    goes as (h omega)^2), and nowhere do the requirements resolve it (the plant README's
+    integration table). Bounds: ten times the measured figures, rounded up."""
     fmu, python = designs
     nodes = _both_trimmed(fmu, python)
     assert len(nodes) == 6, fmu["status"]  # the 200 m/s column needs a throttle above 1: the FMU does not trim
@@ -74,13 +79,15 @@ def test_fmu_only_design_agrees_with_the_in_process_design(designs):
     for name in ("pitch_crossover", "throttle_phase_margin", "pitch_phase_margin", "pitch_gain_margin"):
         worst[name] = max(abs(fmu["achieved"][name][i][j] - python["achieved"][name][i][j]) for i, j in nodes)
     print("\n" + "\n".join(f"{name}: {value:.2e}" for name, value in worst.items()))
-    assert worst["pitch_gain"] < 6e-8  # k_n, relative
-    for name in ("throttle_kp", "throttle_ki", "pitch_kp", "pitch_ki", "pitch_kq"):
-        # the docstring's bound, ten times the measured, rounded up: measured 2.9e-6 here
-        assert worst[name] < 3e-5, name
-    assert worst["pitch_crossover"] < 1e-9  # [rad/s]
-    assert worst["throttle_phase_margin"] < 2e-3 and worst["pitch_phase_margin"] < 2e-3  # [deg]
-    assert worst["pitch_gain_margin"] < 1e-3  # [dB]
+    # the docstring's bounds, ten times the measured, rounded up (relative; measured 6.2e-5, 4.1e-8,
+    # 4.0e-8, 1.3e-3, 1.3e-3, 4.9e-3)
+    assert worst["pitch_gain"] < 7e-4  # k_n
+    bounds = {"throttle_kp": 5e-7, "throttle_ki": 5e-7, "pitch_kp": 2e-2, "pitch_ki": 2e-2, "pitch_kq": 5e-2}
+    for name, bound in bounds.items():
+        assert worst[name] < bound, name
+    assert worst["pitch_crossover"] < 1e-9  # [rad/s] measured equal
+    assert worst["throttle_phase_margin"] < 5e-5 and worst["pitch_phase_margin"] < 0.4  # [deg] measured 4.1e-6, 3.5e-2
+    assert worst["pitch_gain_margin"] < 2.0  # [dB] measured 0.16
     for i, j in nodes:  # and the FMU-only design keeps the design's own margins
         assert fmu["achieved"]["pitch_phase_margin"][i][j] >= MIN_PHASE_MARGIN
         assert fmu["achieved"]["pitch_gain_margin"][i][j] >= MIN_GAIN_MARGIN

@@ -93,8 +93,9 @@ def test_elevator_servo_rate_limit_and_engine_lag():
     assert aircraft.state[7] - trim.elevator == pytest.approx(math.radians(2.0), rel=1e-9)
     aircraft = Aircraft()
     aircraft.step(CITATION_II.engine_time_constant, trim.elevator, 1.0)
-    # first-order lag: 63.2 % of the way after one time constant
-    assert (aircraft.state[8] - trim.throttle) / (1.0 - trim.throttle) == pytest.approx(1 - math.exp(-1), rel=1e-6)
+    # first-order lag: 63.2 % of the way after one time constant (the lag is integrated exactly:
+    # round-off, measured 1.8e-16 relative)
+    assert (aircraft.state[8] - trim.throttle) / (1.0 - trim.throttle) == pytest.approx(1 - math.exp(-1), rel=1e-12)
 
 
 def test_fuel_burn_reduces_mass_and_inertia():
@@ -120,10 +121,10 @@ def test_same_inputs_same_results_bit_for_bit():
 
 def test_substeps_are_at_most_20_ms():
     a, b = Aircraft(), Aircraft()
-    a.step(0.05, 0.0, 0.9)  # three RK4 substeps of 0.05/3 s
+    a.step(0.05, 0.0, 0.9)  # three substeps of 0.05/3 s
     for _ in range(3):
         b.step(0.05 / 3.0, 0.0, 0.9)
-    # round-off: the same three RK4 substeps (measured identical)
+    # round-off: the same three substeps (measured identical)
     assert a.state == pytest.approx(b.state, rel=1e-12, abs=1e-12)
 
 
@@ -144,17 +145,19 @@ def _pulsed_flight(seconds: float = 30.0) -> list[tuple[float, float]]:
 
 
 def test_integration_error_against_a_1_ms_reference(monkeypatch):
-    """The plant's substep against a 1 ms RK4 reference: the bounds are 1 % of the finest figures
-    the requirements judge (altitude within 1.6 m, airspeed within 0.2 m/s), so 16 mm and 2 mm/s
-    (measured with the chosen 0.02 s substep: 2.3e-3 m and 1.9e-4 m/s in this flight, most of it
-    from the 1 s elevator pulse, which drives the servo into its rate limit, a kink RK4 steps
-    over; 6e-8 m with 0.01 s; in the four scenarios at most 3.1e-6 m and 2.7e-7 m/s)."""
+    """The plant's integration against itself on 1 ms substeps (which differs from RK4 on 1 ms
+    substeps by 4.7e-6 m here): the bounds are 1 % of the finest figures the requirements judge
+    (altitude within 1.6 m, airspeed within 0.2 m/s), so 16 mm and 2 mm/s (measured with the chosen
+    0.02 s substep of Heun's method: 6.3e-3 m and 4.1e-4 m/s in this flight, most of it from the 1 s
+    elevator pulse, which drives the servo into its rate limit, a kink the step steps over; 3.9e-4 m
+    with 0.01 s; RK4 on 0.02 s, the integration before, 2.3e-3 m; in the four scenarios at most
+    4.8e-4 m and 7.8e-5 m/s)."""
     import citation_plant.dynamics as dynamics
 
     chosen = _pulsed_flight()
     monkeypatch.setattr(dynamics, "MAX_SUBSTEP", 0.001)
     reference = _pulsed_flight()
     assert chosen != reference  # the reference did integrate differently
-    # 1 % of the requirements' 1.6 m and 0.2 m/s (docstring); measured 2.3e-3 m and 1.9e-4 m/s
+    # 1 % of the requirements' 1.6 m and 0.2 m/s (docstring); measured 6.3e-3 m and 4.1e-4 m/s
     assert max(abs(a[0] - b[0]) for a, b in zip(chosen, reference, strict=True)) < 0.016
     assert max(abs(a[1] - b[1]) for a, b in zip(chosen, reference, strict=True)) < 0.002

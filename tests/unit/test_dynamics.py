@@ -42,7 +42,14 @@ def test_specific_energy_rate_equals_excess_thrust_power_over_weight(seed):
     assert energy_rate == pytest.approx(expected, rel=1e-10, abs=1e-10)
 
 
-def test_total_energy_conserved_without_thrust_and_drag():
+def test_total_energy_conserved_without_thrust_and_drag(monkeypatch):
+    """The equations conserve the energy height with no thrust and no drag, integrated finely
+    enough that the integration's own drift stays far below the bound (Heun's method drifts as
+    its substep squared or faster: measured 6.2e-5 m in 60 s on the plant's 0.02 s substeps; here
+    2 ms)."""
+    import citation_plant.dynamics as dynamics_module
+
+    monkeypatch.setattr(dynamics_module, "MAX_SUBSTEP", 0.002)
     data = dataclasses.replace(CITATION_II, cd0=0.0, induced_drag_factor=0.0, cd_elevator=0.0, drag_rise_gain=0.0)
     dynamics = Dynamics(data, 4073.0, fuel_burn=False)
     # Start off trim (pitched up, pitch rate) so that energy is exchanged between speed and height.
@@ -56,5 +63,6 @@ def test_total_energy_conserved_without_thrust_and_drag():
         worst = max(worst, abs(_energy_height(state, c) - e0))
     # a guard, not a tolerance: measured 539 m exchanged
     assert abs(c.altitude - start.altitude) > 50.0, "the test must exchange energy, not sit still"
-    # measured 5.6e-7 m of 6148 m in 60 s (9.2e-11 of it, the RK4 step's error); bound 1e-9, 11 times that
+    # measured 5.9e-8 m of 6148 m in 60 s on 2 ms substeps (9.6e-12 of it); bound 1e-9 (a sign or term
+    # wrong in the equations drifts by metres)
     assert worst < 1e-9 * e0, f"energy height drifted by {worst:.3e} m of {e0:.1f} m"

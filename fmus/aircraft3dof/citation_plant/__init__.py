@@ -1,7 +1,7 @@
 """Nonlinear 3-DoF longitudinal model of the Cessna Citation II (standard library only).
 
 Modules: `atmosphere` (ISA), `aerodynamics`, `propulsion`, `dynamics` (the paper's equations
-(1)-(4) with actuators and fuel burn, RK4), `trim`, `performance`, and `aircraft`, the stepping
+(1)-(4) with actuators and fuel burn, Heun's method), `trim`, `performance`, and `aircraft`, the stepping
 object the FMU wraps.
 """
 

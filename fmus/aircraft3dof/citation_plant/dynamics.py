@@ -25,9 +25,14 @@ from .data import AircraftData
 
 STATE_NAMES = ("u", "w", "q", "x", "z", "theta", "fuel", "elevator", "power")
 N_STATES = len(STATE_NAMES)
-# Longest RK4 substep [s]: one substep per 0.02 s communication step. Against a 1 ms reference
-# over the four scenarios it moves the altitude by at most 8e-7 m and the airspeed by 7e-8 m/s
-# (benchmarks/integration_error.py; the plant README has the table).
+# Integration, on equal substeps of at most MAX_SUBSTEP [s] (one per 0.02 s communication step):
+# the two actuators exactly (a first-order lag, the servo's rate limited, behind a command held over
+# the substep), the airframe by Heun's method (the explicit trapezoidal rule, second order) on them.
+# Its first stage is the derivative evaluated for the outputs, so a step costs one evaluation more
+# (classical RK4, the integration before, cost three, and moved the servo's pole too). Against
+# RK4 on 1 ms substeps over the four scenarios it moves the altitude by at most 4.8e-4 m and the
+# airspeed by 7.8e-5 m/s, 1/33 and 1/25 of the bound chosen, 1 % of the finest figures the
+# requirements judge (benchmarks/integration_error.py; the plant README has the table).
 MAX_SUBSTEP = 0.02
 # NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor
 _new = tuple.__new__
@@ -68,7 +73,7 @@ class Dynamics:
         self.data = data
         self.zero_fuel_mass = zero_fuel_mass
         self.fuel_burn = fuel_burn
-        self._terms, self._actuator_rates = _terms_function(data, zero_fuel_mass, fuel_burn)
+        self._terms, self._actuators_after = _terms_function(data, zero_fuel_mass, fuel_burn)
 
     def derivative(self, s, elevator_command: float, throttle_command: float) -> tuple:
         """State derivative at state `s` for commands within their limits."""
@@ -80,62 +85,59 @@ class Dynamics:
         return derivative, _new(FlightCondition, terms)
 
     def step(self, s, dt: float, elevator_command: float, throttle_command: float, start_derivative=None) -> list:
-        """Advance the state by `dt` [s] with classical RK4 on equal substeps of at most
-        `MAX_SUBSTEP` (0.02 s).
+        """Advance the state by `dt` [s] on equal substeps of at most `MAX_SUBSTEP` (0.02 s).
 
-        The commands are held over the step (zero-order hold) and must be within their limits.
-        `start_derivative`, the derivative at `s` for any commands (the caller evaluated it for the
-        outputs), spares the first stage's evaluation: only the actuator rates depend on the
-        commands, and they are recomputed.
+        Each substep h: the elevator and the power setting at its end, e1 and p1, exactly (their
+        equations do not depend on the airframe's state); the airframe's states by Heun's method,
+        s + h/2 (k1 + k2), k1 the derivative at s and k2 at the Euler predictor with the
+        actuators at e1 and p1. The commands are held over the step (zero-order hold) and must be
+        within their limits. `start_derivative`, the derivative at `s` for any commands (the
+        caller evaluated it for the outputs), spares the first stage's evaluation.
         """
         n = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
         h = dt / n
         half = 0.5 * h
-        sixth = h / 6.0
-        terms = self._terms
+        terms, actuators_after = self._terms, self._actuators_after
         de, dt_ = elevator_command, throttle_command
         for i in range(n):
-            if i == 0 and start_derivative is not None:
-                k1 = (*start_derivative[:7], *self._actuator_rates(s[7], s[8], de, dt_))
-            else:
-                k1 = terms(s, de, dt_, False)
-            k2 = terms(s, de, dt_, False, half, k1)  # at the stage's state s + h/2 k1
-            k3 = terms(s, de, dt_, False, half, k2)
-            k4 = terms(s, de, dt_, False, h, k3)
-            s = _rk4_update(s, sixth, k1, k2, k3, k4)
+            k1 = start_derivative if i == 0 and start_derivative is not None else terms(s, de, dt_, False)
+            elevator, power = actuators_after(s[7], s[8], de, dt_, h)
+            # the stage's state s + h k1 with the actuators at the substep's end: their k1 replaced
+            # by the secant over it
+            k1 = (*k1[:7], (elevator - s[7]) / h, (power - s[8]) / h)
+            k2 = terms(s, de, dt_, False, h, k1)
+            s = _heun_update(s, half, k1, k2, elevator, power)
         return list(s)
 
 
-# The RK4 combination's state arithmetic, written out per state component: a list comprehension
-# over zip costs three times as much for nine components. Same operations in the same order.
-def _rk4_update(s, sixth: float, a, b, c, d) -> tuple:
-    """The RK4 combination s + h/6 (a + d + 2 (b + c)) of the four stage derivatives; `sixth` is
-    h/6 [s]."""
-    s0, s1, s2, s3, s4, s5, s6, s7, s8 = s
-    a0, a1, a2, a3, a4, a5, a6, a7, a8 = a
-    b0, b1, b2, b3, b4, b5, b6, b7, b8 = b
-    c0, c1, c2, c3, c4, c5, c6, c7, c8 = c
-    d0, d1, d2, d3, d4, d5, d6, d7, d8 = d
+# The update's state arithmetic, written out per state component: a list comprehension over zip
+# costs about three times as much.
+def _heun_update(s, half: float, a, b, elevator: float, power: float) -> tuple:
+    """The airframe's Heun combination s + h/2 (a + b) of the two stage derivatives (`half` is
+    h/2 [s]), with the actuators' exact `elevator` [rad] and `power` [1]."""
+    s0, s1, s2, s3, s4, s5, s6 = s[:7]
+    a0, a1, a2, a3, a4, a5, a6 = a[:7]
+    b0, b1, b2, b3, b4, b5, b6 = b[:7]
     return (
-        s0 + sixth * (a0 + d0 + 2.0 * (b0 + c0)),
-        s1 + sixth * (a1 + d1 + 2.0 * (b1 + c1)),
-        s2 + sixth * (a2 + d2 + 2.0 * (b2 + c2)),
-        s3 + sixth * (a3 + d3 + 2.0 * (b3 + c3)),
-        s4 + sixth * (a4 + d4 + 2.0 * (b4 + c4)),
-        s5 + sixth * (a5 + d5 + 2.0 * (b5 + c5)),
-        s6 + sixth * (a6 + d6 + 2.0 * (b6 + c6)),
-        s7 + sixth * (a7 + d7 + 2.0 * (b7 + c7)),
-        s8 + sixth * (a8 + d8 + 2.0 * (b8 + c8)),
+        s0 + half * (a0 + b0),
+        s1 + half * (a1 + b1),
+        s2 + half * (a2 + b2),
+        s3 + half * (a3 + b3),
+        s4 + half * (a4 + b4),
+        s5 + half * (a5 + b5),
+        s6 + half * (a6 + b6),
+        elevator,
+        power,
     )
 
 
 def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):  # noqa: PLR0915
-    """Build the right-hand side with the aircraft's constants bound (it runs 4 times per 0.02 s step).
+    """Build the right-hand side with the aircraft's constants bound (it runs twice per 0.02 s step).
 
     `terms(s, elevator_command, throttle_command, with_condition)` returns the derivative, or the
     derivative and the raw fields of a FlightCondition when `with_condition` is true;
     `terms(s, elevator_command, throttle_command, False, c, k)` the derivative at the state s + c k
-    (an RK4 stage's, c [s]), each component s_i + c k_i as the stage would form it (the position x,
+    (a stage's, c [s]), each component s_i + c k_i as the stage would form it (the position x,
     which the derivative does not depend on, left out).
     """
     sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
@@ -149,6 +151,25 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
     cl_ad, cm_ad = data.cl_alpha_dot, data.cm_alpha_dot
     iyy0, diyy = data.iyy_empty, (data.iyy_full - data.iyy_empty) / data.max_fuel_mass
     tau_e, rate_e, tau_t = data.elevator_time_constant, data.elevator_rate_limit, data.engine_time_constant
+
+    exp = math.exp
+    servo_band = rate_e * tau_e  # [rad] the servo is rate limited while further than this from its command
+
+    def actuators_after(elevator, power, elevator_command, throttle_command, h):
+        """The elevator [rad] and power setting [1] h [s] later, exactly, the commands held: the
+        solution of `actuator_rates`' equations (the servo at its rate limit while further than
+        `servo_band` from its command, then first order; the spool lag first order)."""
+        gap = elevator_command - elevator
+        if gap > servo_band or gap < -servo_band:  # at the rate limit
+            limit = rate_e if gap > 0.0 else -rate_e
+            t_limit = (abs(gap) - servo_band) / rate_e  # [s] until within the band
+            if h <= t_limit:
+                elevator = elevator + limit * h
+            else:
+                elevator = elevator_command - limit * tau_e * exp(-(h - t_limit) / tau_e)
+        else:
+            elevator = elevator_command - gap * exp(-h / tau_e)
+        return elevator, throttle_command - (throttle_command - power) * exp(-h / tau_t)
 
     def actuator_rates(elevator, power, elevator_command, throttle_command):
         """Elevator servo (first order, rate limited) and engine spool lag."""
@@ -213,4 +234,4 @@ def _terms_function(data: AircraftData, zero_fuel_mass: float, fuel_burn: bool):
         condition = (-z, v, alpha, gamma, mach, (u * u_dot + w * w_dot) / v, -z_dot, thrust, t_max, drag, mass, flow)
         return derivative, condition
 
-    return terms, actuator_rates
+    return terms, actuators_after
