@@ -146,18 +146,18 @@ def _pulsed_flight(seconds: float = 30.0) -> list[tuple[float, float]]:
 
 def test_integration_error_against_a_1_ms_reference(monkeypatch):
     """The plant's integration against itself on 1 ms substeps (which differs from RK4 on 1 ms
-    substeps by 4.7e-6 m here): the bounds are 1 % of the finest figures the requirements judge
+    substeps by 1.1e-5 m here): the bounds are 1 % of the finest figures the requirements judge
     (altitude within 1.6 m, airspeed within 0.2 m/s), so 16 mm and 2 mm/s (measured with the chosen
-    0.02 s substep of Heun's method: 6.3e-3 m and 4.1e-4 m/s in this flight, most of it from the 1 s
-    elevator pulse, which drives the servo into its rate limit, a kink the step steps over; 3.9e-4 m
-    with 0.01 s; RK4 on 0.02 s, the integration before, 2.3e-3 m; in the four scenarios at most
-    4.8e-4 m and 7.8e-5 m/s)."""
+    0.02 s substep: 4.3e-3 m and 2.4e-4 m/s in this flight, most of it from the 1 s elevator
+    pulse, which drives the servo into its rate limit and the airframe into its fastest motion;
+    1.1e-3 m with 0.01 s; RK4 on 0.02 s, the integration before, 2.3e-3 m; in the four scenarios
+    at most 7.6e-4 m and 5.0e-5 m/s)."""
     import citation_plant.dynamics as dynamics
 
     chosen = _pulsed_flight()
     monkeypatch.setattr(dynamics, "MAX_SUBSTEP", 0.001)
     reference = _pulsed_flight()
     assert chosen != reference  # the reference did integrate differently
-    # 1 % of the requirements' 1.6 m and 0.2 m/s (docstring); measured 6.3e-3 m and 4.1e-4 m/s
+    # 1 % of the requirements' 1.6 m and 0.2 m/s (docstring); measured 4.3e-3 m and 2.4e-4 m/s
     assert max(abs(a[0] - b[0]) for a, b in zip(chosen, reference, strict=True)) < 0.016
     assert max(abs(a[1] - b[1]) for a, b in zip(chosen, reference, strict=True)) < 0.002

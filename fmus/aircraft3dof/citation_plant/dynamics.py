@@ -30,8 +30,8 @@ N_STATES = len(STATE_NAMES)
 # the substep), the airframe by Heun's method (the explicit trapezoidal rule, second order) on them.
 # Its first stage is the derivative evaluated for the outputs, so a step costs one evaluation more
 # (classical RK4, the integration before, cost three, and moved the servo's pole too). Against
-# RK4 on 1 ms substeps over the four scenarios it moves the altitude by at most 4.8e-4 m and the
-# airspeed by 7.8e-5 m/s, 1/33 and 1/25 of the bound chosen, 1 % of the finest figures the
+# RK4 on 1 ms substeps over the four scenarios it moves the altitude by at most 7.6e-4 m and the
+# airspeed by 5.0e-5 m/s, 1/21 and 1/40 of the bound chosen, 1 % of the finest figures the
 # requirements judge (benchmarks/integration_error.py; the plant README has the table).
 MAX_SUBSTEP = 0.02
 # NamedTuples built every step: tuple.__new__ spares them their keyword-handling constructor
