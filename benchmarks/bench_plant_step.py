@@ -2,8 +2,8 @@
 
     python benchmarks/bench_plant_step.py [--fmu dist/Aircraft3DoF.fmu] [--steps 20000]
 
-In-process: `Dynamics.step` (the integration alone, one 0.02 s substep of Heun's method) and `Aircraft.step` (with the
-input and envelope checks and the flight condition the outputs need). Through fmpy: one batched
+In-process: `Dynamics.step` (the integration alone, one 0.02 s substep) and `Aircraft.step` (with
+the input and envelope checks and the flight condition the outputs need). Through fmpy: one batched
 setReal of both inputs, doStep, one batched getReal of every output, as a master would do.
 Prints the median of five repetitions in microseconds per step.
 """

@@ -29,7 +29,7 @@ N_STATES = len(STATE_NAMES)
 # the two actuators exactly (a first-order lag, the servo's rate limited, behind a command held over
 # the substep), the airframe by Heun's method (the explicit trapezoidal rule, second order) on them.
 # Its first stage is the derivative evaluated for the outputs, so a step costs one evaluation more
-# (classical RK4, the integration before, cost three, and moved the servo's pole too). Against
+# (classical RK4, the integration before, cost three). Against
 # RK4 on 1 ms substeps over the four scenarios it moves the altitude by at most 7.6e-4 m and the
 # airspeed by 5.0e-5 m/s, 1/21 and 1/40 of the bound chosen, 1 % of the finest figures the
 # requirements judge (benchmarks/integration_error.py; the plant README has the table).
@@ -110,8 +110,8 @@ class Dynamics:
         return list(s)
 
 
-# The update's state arithmetic, written out per state component: a list comprehension over zip
-# costs about three times as much.
+# The update's state arithmetic, written out per state component (for the RK4 update before it, a
+# list comprehension over zip cost three times as much).
 def _heun_update(s, half: float, a, b, elevator: float, power: float) -> tuple:
     """The airframe's Heun combination s + h/2 (a + b) of the two stage derivatives (`half` is
     h/2 [s]), with the actuators' exact `elevator` [rad] and `power` [1]."""
