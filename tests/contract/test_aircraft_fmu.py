@@ -92,7 +92,8 @@ def test_fuel_burn_drift_is_the_slow_one_of_the_mass_loss(plant_fmu):
     dh = burn["altitude"][-1] - burn["altitude"][0]
     dv = burn["true_airspeed"][-1] - burn["true_airspeed"][0]
     print(f"\nfuel burn on, 120 s: {burnt:.2f} kg burnt, altitude {dh:+.2f} m, airspeed {dv:+.3f} m/s")
-    # trapezoids on the 0.02 s samples against the RK4 mass: measured 6.7e-11 relative; 1e-8 (was 1e-3)
+    # trapezoids on the 0.02 s samples against the integrated mass: measured 6.8e-11 relative (6.7e-11
+    # with RK4); 1e-8 (was 1e-3)
     assert burnt == pytest.approx(used, rel=1e-8)
     assert 10.0 < burnt < 25.0  # about 520 kg/h
     # Lighter at the same controls: the aircraft climbs slowly; nothing else moves it.
