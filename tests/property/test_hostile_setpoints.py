@@ -78,10 +78,16 @@ def test_the_short_profile_flies_the_explicit_examples_only():
 
 
 # Regression cases the autopilot does not yet fly within the rules, as strict expected failures
-# ((stem, law) -> the measured figure): none since the altitude protection anticipates the excess
-# descent (flights 203 and 218 of seed 1, which the paper's law flew to 24.52 m and 18.63 m). A
-# case the campaign finds that is not fixed at once goes here; the day it passes, the mark goes.
-NOT_MET: dict[tuple[str, str], str] = {}
+# ((stem, law) -> the measured figure). Flights 203 and 218 of seed 1 (the paper's law flew them to
+# 24.52 m and 18.63 m) left this list when the altitude protection came to anticipate the excess
+# descent. A case the campaign finds that is not fixed at once goes here; the day it passes, the
+# mark goes.
+NOT_MET: dict[tuple[str, str], str] = {
+    ("fast-law-stall-at-altitude-958", "compensator-prefilter"): (
+        "hostile flight 958 of seed 1: alpha 0.00021 rad above max-lift alpha at t = 118.44 s, 10.5 km"
+        " (0.00015 rad with the plant's former RK4 integration; the paper's law keeps 0.072 rad)"
+    ),
+}
 
 
 @pytest.mark.parametrize("law", LAWS)
