@@ -19,9 +19,9 @@ import csv
 import sys
 from pathlib import Path
 
-from tecs_cosim.campaign.hostile import PACKAGE, HostileCampaign, run_flight
+from tecs_cosim.campaign.hostile import PACKAGE, HostileCampaign, flown_case, run_flight
 from tecs_cosim.campaign.run import load
-from tecs_cosim.flight_properties import RULES, FlightCase
+from tecs_cosim.flight_properties import RULES
 from tecs_cosim.hostile_flights import seeded_case
 
 
@@ -46,8 +46,7 @@ def main() -> int:
             print(f"flight {i}: not in the table")
             differ.append(i)
             continue
-        flight = seeded_case(campaign.seed, i)
-        case = FlightCase(**{**flight.__dict__, "parameters": campaign.fixed})
+        case = flown_case(campaign, seeded_case(campaign.seed, i))
         task = {"ssp": ssp, "case": case.to_json(), "step": campaign.step, "engine": "python"}
         row, old = run_flight(task)["row"], rows[i]
         if str(row["passed"]) != old["passed"]:

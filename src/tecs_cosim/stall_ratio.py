@@ -66,26 +66,31 @@ def _ratio_floor(q: float, mach: float, lift: np.ndarray, slack: np.ndarray, who
     return q * math.sqrt(low) * (1.0 - _ROUNDING)
 
 
+def _sampled(result, samples: int):
+    """(altitude, airspeed, mass columns, the sampled rows: every len // samples-th from the first,
+    the (ratio, row) pair of a row)."""
+    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
+
+    def ratio(i: int) -> tuple[float, int]:
+        return v[i] / stall_speed(CITATION_II, h[i], m[i]), i
+
+    return h, v, m, range(0, len(h), max(1, len(h) // samples)), ratio
+
+
 def every_row(result, samples: int = 400) -> tuple[float, int]:
     """The figure by its definition: the ratio computed at every sampled row (every
     len // samples-th row from the first), the least (ratio, row) pair."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    every = max(1, len(h) // samples)
-    return min((v[i] / stall_speed(CITATION_II, h[i], m[i]), i) for i in range(0, len(h), every))
+    *_, rows, ratio = _sampled(result, samples)
+    return min(ratio(i) for i in rows)
 
 
 def lowest_stall_ratio(result, samples: int = 400) -> tuple[float, int]:
     """The lowest airspeed / 1-g stall speed of a run over about `samples` rows and its row:
     `every_row`'s pair, found from the rows' bounds."""
-    h, v, m = result["aircraft.altitude"], result["aircraft.true_airspeed"], result["aircraft.mass"]
-    rows = range(0, len(h), max(1, len(h) // samples))
+    h, v, m, rows, ratio = _sampled(result, samples)
     sampled = np.array([h[rows], v[rows], m[rows]])
     if not (np.all(np.isfinite(sampled)) and np.all(sampled[1:] > 0.0)):
-        return every_row(result, samples)  # no bound is sure here
-
-    def ratio(i: int) -> tuple[float, int]:
-        return v[i] / stall_speed(CITATION_II, h[i], m[i]), i
-
+        return min(ratio(i) for i in rows)  # every_row's: no bound is sure here
     lift, slack, whole = _lift_table()
     bounds = []
     for i in rows:

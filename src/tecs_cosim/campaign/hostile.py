@@ -136,11 +136,17 @@ def expand(campaign: HostileCampaign) -> list[HostileCase]:
     for combination in itertools.product(*axes.values()):
         values = dict(zip(axes, combination))
         for i, flight in enumerate(flights):
-            case = FlightCase(**{**flight.__dict__, "parameters": campaign.fixed | values})
+            case = flown_case(campaign, flight, values)
             identity = {"kind": KIND, "seed": campaign.seed, "flight": i, "case": asdict(case), "step": campaign.step}
             digest = hashlib.sha1(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
             out.append(HostileCase(len(out), campaign.seed, i, values, case, digest[:12]))
     return out
+
+
+def flown_case(campaign: HostileCampaign, flight: FlightCase, values: dict | None = None) -> FlightCase:
+    """The seed's `flight` as the campaign flies it: the file's [set] and the axes' `values` as its
+    parameters."""
+    return FlightCase(**{**flight.__dict__, "parameters": campaign.fixed | (values or {})})
 
 
 def tasks(campaign: HostileCampaign, packages: dict[str, Path], cases: list[HostileCase]) -> list[dict]:
